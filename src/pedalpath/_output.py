@@ -1,0 +1,83 @@
+"""Writing results without ever leaving a half-written file.
+
+Every file pedalpath writes goes to a temporary name in the same folder and is
+renamed into place (``os.replace`` is atomic on POSIX).  :class:`OutputDir`
+stages a whole set of outputs in a hidden sibling folder and moves them into
+the target only when every one of them has been written, so an interrupted or
+failed run leaves the target as it was.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO
+
+
+@contextmanager
+def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kw: object) -> Iterator[IO]:
+    """Open ``path`` for writing through a temporary file renamed on success."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    os.close(fd)
+    try:
+        with open(tmp, mode, **kw) as fh:  # type: ignore[call-overload]
+            yield fh
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+class OutputDir:
+    """Stage outputs in a temporary folder; :meth:`commit` moves them into ``target``.
+
+    Use as a context manager: on an exception nothing reaches ``target``.
+
+    >>> with OutputDir("out") as out:          # doctest: +SKIP
+    ...     fig.savefig(out.path("fig4.png"))
+    """
+
+    def __init__(self, target: str | os.PathLike[str]) -> None:
+        self.target = Path(target)
+        self._stage: Path | None = None
+        self.written: list[Path] = []
+
+    def __enter__(self) -> OutputDir:
+        parent = self.target.resolve().parent
+        parent.mkdir(parents=True, exist_ok=True)
+        self._stage = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", dir=parent))
+        return self
+
+    def path(self, name: str) -> Path:
+        """Where to write the staged file ``name`` (a relative path)."""
+        assert self._stage is not None, "use OutputDir as a context manager"
+        p = self._stage / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        return p
+
+    def commit(self) -> list[Path]:
+        """Move every staged file into ``target`` (each by an atomic rename)."""
+        assert self._stage is not None
+        self.target.mkdir(parents=True, exist_ok=True)
+        done: list[Path] = []
+        for src in sorted(self._stage.rglob("*")):
+            if src.is_file():
+                dst = self.target / src.relative_to(self._stage)
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(src, dst)
+                done.append(dst)
+        self.written = done
+        return done
+
+    def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
+        if exc_type is None:
+            self.commit()
+        if self._stage is not None:
+            shutil.rmtree(self._stage, ignore_errors=True)

@@ -1,0 +1,74 @@
+"""The ``pedalpath`` command line.
+
+Each sub-command lives in its own module (``pedalpath.cli.<name>``) exposing
+``add_parser(subparsers)``, which registers the parser and sets ``func`` to a
+callable ``(args) -> int`` returning the exit status:
+
+* 0 success;
+* 1 a valid run whose verdict is negative (an invalid path, a missed target);
+* 2 a user error: one readable line on stderr, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from pedalpath import __version__
+from pedalpath.exceptions import DesignError, SimulationError
+
+EXIT_OK, EXIT_NEGATIVE, EXIT_USAGE = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line and exit status 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser (every sub-command registered)."""
+    from pedalpath.cli import demo
+
+    parser = _Parser(
+        prog="pedalpath",
+        description=(
+            "Design programmable lower-limb exercise machines: pedal paths, adjustable "
+            "four-bar synthesis (Vilas & Ghosal) and the cyclic robot (DeJong et al. 2011)."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"pedalpath {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for module in (demo,):
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``pedalpath`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "func", None) is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return int(args.func(args))
+    except (DesignError, SimulationError) as exc:
+        sys.stderr.write(f"pedalpath: error: {exc}\n")
+        return EXIT_USAGE
+    except FileNotFoundError as exc:
+        sys.stderr.write(f"pedalpath: error: {exc.filename}: no such file\n")
+        return EXIT_USAGE
+    except IsADirectoryError as exc:
+        sys.stderr.write(f"pedalpath: error: {exc.filename}: is a directory, expected a file\n")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        sys.stderr.write("pedalpath: interrupted; no partial files were written\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
