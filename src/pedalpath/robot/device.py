@@ -94,7 +94,9 @@ class CrankArm:
         for k in ("crank_mass", "rod_mass", "slider_mass", "crank_inertia", "rod_inertia"):
             _nonnegative(f"{name}.{k}", getattr(self, k))
         if self.side not in (1, -1):
-            raise DesignError(f"{name}.side: {self.side!r}; expected +1 or -1", field=f"{name}.side")
+            raise DesignError(
+                f"{name}.side: {self.side!r}; expected +1 or -1", field=f"{name}.side"
+            )
         e = abs(rail_z - self.pivot[1])
         if self.rod_length <= self.radius + e:
             raise DesignError(

@@ -1,0 +1,212 @@
+"""Strict reading of TOML design files.
+
+Every error is a :class:`~pedalpath.exceptions.DesignError` whose message names
+the key (dotted, with list indices: ``paths[1].points``), the offending value
+and what was expected.  Unknown keys are errors, never silently ignored.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from collections.abc import Iterable
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pedalpath.exceptions import DesignError
+
+_REQUIRED: Any = object()
+MAX_FILE_BYTES = 20_000_000  # a design file larger than this is refused
+MAX_POINTS = 100_000  # points in one path
+
+
+def load_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a TOML design file; every failure becomes one readable DesignError."""
+    p = FsPath(path)
+    if not p.exists():
+        raise DesignError(f"{p}: no such file")
+    if p.is_dir():
+        raise DesignError(f"{p}: is a directory; expected a TOML design file")
+    size = p.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise DesignError(f"{p}: {size} bytes; expected a design file under {MAX_FILE_BYTES} bytes")
+    raw = p.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise DesignError(f"{p}: line {line}: not valid UTF-8 text; expected a TOML file") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DesignError(f"{p}: not valid TOML: {exc}") from None
+
+
+def _type_name(v: object) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "a list", dict: "a table"}.get(type(v), type(v).__name__)
+
+
+class Table:
+    """A strict view of one TOML table.
+
+    Read every key through the ``get_*`` methods, then call :meth:`finish`,
+    which raises on any key that was not read (an unknown or misspelt key).
+    """
+
+    def __init__(self, data: Any, where: str) -> None:
+        if not isinstance(data, dict):
+            raise DesignError(f"{where}: {_type_name(data)}; expected a table", field=where)
+        self.data: dict[str, Any] = data
+        self.where = where
+        self._seen: set[str] = set()
+
+    # -- helpers ---------------------------------------------------------------------------
+    def key(self, name: str) -> str:
+        """Dotted name of ``name`` inside this table (for messages)."""
+        return f"{self.where}.{name}" if self.where else name
+
+    def has(self, name: str) -> bool:
+        return name in self.data
+
+    def _raw(self, name: str, default: Any) -> Any:
+        self._seen.add(name)
+        if name not in self.data:
+            if default is _REQUIRED:
+                raise DesignError(f"{self.key(name)}: missing; this key is required",
+                                  field=self.key(name))
+            return default
+        return self.data[name]
+
+    # -- typed getters ---------------------------------------------------------------------
+    def get_str(self, name: str, default: Any = _REQUIRED,
+                choices: Iterable[str] | None = None) -> Any:
+        v = self._raw(name, default)
+        if v is default and name not in self.data:
+            return v
+        if not isinstance(v, str):
+            raise DesignError(f"{self.key(name)}: {v!r} is {_type_name(v)}; expected a string",
+                              field=self.key(name))
+        if choices is not None:
+            allowed = list(choices)
+            if v not in allowed:
+                raise DesignError(
+                    f"{self.key(name)}: {v!r} is not allowed; expected one of "
+                    + ", ".join(repr(c) for c in allowed), field=self.key(name))
+        return v
+
+    def get_float(self, name: str, default: Any = _REQUIRED, *, min: float | None = None,
+                  max: float | None = None, min_inclusive: bool = True,
+                  max_inclusive: bool = True, unit: str = "") -> Any:
+        v = self._raw(name, default)
+        if v is default and name not in self.data:
+            return v
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise DesignError(f"{self.key(name)}: {v!r} is {_type_name(v)}; expected a number",
+                              field=self.key(name))
+        x = float(v)
+        _check_range(self.key(name), x, min, max, min_inclusive, max_inclusive, unit)
+        return x
+
+    def get_int(self, name: str, default: Any = _REQUIRED, *, min: int | None = None,
+                max: int | None = None) -> Any:
+        v = self._raw(name, default)
+        if v is default and name not in self.data:
+            return v
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise DesignError(f"{self.key(name)}: {v!r} is {_type_name(v)}; expected an integer",
+                              field=self.key(name))
+        _check_range(self.key(name), float(v), min, max, True, True, "")
+        return int(v)
+
+    def get_bool(self, name: str, default: Any = _REQUIRED) -> Any:
+        v = self._raw(name, default)
+        if v is default and name not in self.data:
+            return v
+        if not isinstance(v, bool):
+            raise DesignError(f"{self.key(name)}: {v!r} is {_type_name(v)}; expected true or false",
+                              field=self.key(name))
+        return v
+
+    def get_table(self, name: str, required: bool = False) -> Table | None:
+        v = self._raw(name, _REQUIRED if required else None)
+        if v is None:
+            return None
+        return Table(v, self.key(name))
+
+    def get_tables(self, name: str, required: bool = True) -> list[Table]:
+        """An array of tables (``[[name]]``)."""
+        v = self._raw(name, _REQUIRED if required else [])
+        if not isinstance(v, list) or not all(isinstance(t, dict) for t in v):
+            raise DesignError(f"{self.key(name)}: {_type_name(v)}; expected an array of tables "
+                              f"([[{name}]] sections)", field=self.key(name))
+        if required and not v:
+            raise DesignError(f"{self.key(name)}: empty; expected at least one [[{name}]] table",
+                              field=self.key(name))
+        return [Table(t, f"{self.key(name)}[{i}]") for i, t in enumerate(v)]
+
+    def get_pair(self, name: str, default: Any = _REQUIRED, unit: str = "") -> Any:
+        """Two finite numbers ``[a, b]``."""
+        v = self._raw(name, default)
+        if v is default and name not in self.data:
+            return v
+        if not _is_pair(v):
+            raise DesignError(f"{self.key(name)}: {v!r}; expected two numbers [a, b]",
+                              field=self.key(name))
+        a, b = float(v[0]), float(v[1])
+        for t in (a, b):
+            if not math.isfinite(t):
+                raise DesignError(f"{self.key(name)}: {v!r} is not finite; expected two finite "
+                                  "numbers", field=self.key(name))
+        return a, b
+
+    def get_points(self, name: str) -> NDArray[np.float64]:
+        """A list of ``[x, y]`` pairs as an ``(N, 2)`` float array (finite values only)."""
+        v = self._raw(name, _REQUIRED)
+        k = self.key(name)
+        if not isinstance(v, list) or not v:
+            raise DesignError(f"{k}: {_type_name(v)}; expected a non-empty list of [x, y] pairs",
+                              field=k)
+        if len(v) > MAX_POINTS:
+            raise DesignError(f"{k}: {len(v)} points; expected at most {MAX_POINTS}", field=k)
+        for i, pt in enumerate(v):
+            if not _is_pair(pt):
+                raise DesignError(f"{k}[{i}]: {pt!r}; expected a pair of numbers [x, y]", field=k)
+        arr = np.asarray(v, dtype=float)
+        bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
+        if bad.size:
+            i = int(bad[0])
+            raise DesignError(f"{k}[{i}]: {v[i]!r} is not finite; expected finite coordinates",
+                              field=k)
+        return arr
+
+    def finish(self) -> None:
+        """Raise on every key of this table that no getter read."""
+        unknown = sorted(set(self.data) - self._seen)
+        if unknown:
+            allowed = ", ".join(sorted(self._seen)) or "(none)"
+            raise DesignError(
+                f"{self.key(unknown[0])}: unknown key; expected one of: {allowed}",
+                field=self.key(unknown[0]))
+
+
+def _is_pair(v: object) -> bool:
+    return (isinstance(v, list) and len(v) == 2
+            and all(isinstance(t, (int, float)) and not isinstance(t, bool) for t in v))
+
+
+def _check_range(key: str, x: float, lo: float | None, hi: float | None,
+                 lo_inc: bool, hi_inc: bool, unit: str) -> None:
+    u = f" {unit}" if unit else ""
+    if not math.isfinite(x):
+        raise DesignError(f"{key}: {x!r} is not finite; expected a finite number", field=key)
+    if lo is not None and (x < lo or (x == lo and not lo_inc)):
+        op = ">=" if lo_inc else ">"
+        raise DesignError(f"{key}: {x:g}{u} is out of range; expected {op} {lo:g}{u}", field=key)
+    if hi is not None and (x > hi or (x == hi and not hi_inc)):
+        op = "<=" if hi_inc else "<"
+        raise DesignError(f"{key}: {x:g}{u} is out of range; expected {op} {hi:g}{u}", field=key)
