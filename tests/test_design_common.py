@@ -85,3 +85,49 @@ def test_array_of_tables_required() -> None:
         Table({"paths": []}, "").get_tables("paths")
     with pytest.raises(DesignError, match=r"paths: a table; expected an array of tables"):
         Table({"paths": {"a": 1}}, "").get_tables("paths")
+
+
+def _path_table(data: dict) -> Table:
+    return Table(data, "path")
+
+
+def test_parse_path_points_scaled_to_metres() -> None:
+    from pedalpath.design.common import parse_path
+
+    pts = [[0, 0], [10, 0], [10, 5], [0, 5]]
+    path, resample = parse_path(_path_table({"points": pts, "name": "box"}), 0.01)
+    np.testing.assert_allclose(path.points, np.array(pts) * 0.01)
+    assert path.name == "box" and resample is None
+
+
+def test_parse_path_shape_matches_library_shape() -> None:
+    from pedalpath import paths
+    from pedalpath.design.common import parse_path
+
+    t = _path_table({"shape": "d_stride", "a": 20, "b": 8, "y0": 4, "resample": 50})
+    path, resample = parse_path(t, 0.01, allow_resample=True, resample_default=50)
+    ref = paths.d_stride(0.20, 0.08, 0.04)
+    np.testing.assert_allclose(path.points, ref.points)
+    assert resample == 50
+    t = _path_table({"shape": "ellipse", "axes": [25, 11], "tilt_deg": 90})
+    path, _ = parse_path(t, 0.01)
+    ref = paths.ellipse(axes=(0.25, 0.11), tilt=np.pi / 2)
+    np.testing.assert_allclose(path.points, ref.points, atol=1e-15)
+
+
+def test_parse_path_errors_name_the_key(tmp_path) -> None:
+    from pedalpath.design.common import parse_path
+
+    with pytest.raises(DesignError, match=r"path: both points and csv; expected exactly one"):
+        parse_path(_path_table({"points": [[0, 0]], "csv": "a.csv"}), 1.0)
+    with pytest.raises(DesignError, match=r"path\.shape: 'heart' is not allowed"):
+        parse_path(_path_table({"shape": "heart"}), 1.0)
+    with pytest.raises(DesignError, match=r"path\.radius: unknown key"):
+        parse_path(_path_table({"shape": "ellipse", "radius": 3}), 1.0)
+    with pytest.raises(DesignError, match=r"path\.resample: unknown key"):
+        parse_path(_path_table({"points": [[0, 0], [1, 0], [1, 1], [0, 1]], "resample": 9}), 1.0)
+    (tmp_path / "p.csv").write_text("x,y\n0,0\n1,0\n1,1\n0,1\n")
+    path, _ = parse_path(_path_table({"csv": "p.csv"}), 0.001, tmp_path)
+    np.testing.assert_allclose(path.points[2], [0.001, 0.001])
+    with pytest.raises(DesignError, match=r"path\.points\[2\]"):
+        parse_path(_path_table({"points": [[0, 0], [1, 0], [float("nan"), 1], [0, 1]]}), 1.0)

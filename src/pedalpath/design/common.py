@@ -210,3 +210,92 @@ def _check_range(key: str, x: float, lo: float | None, hi: float | None,
     if hi is not None and (x > hi or (x == hi and not hi_inc)):
         op = "<=" if hi_inc else "<"
         raise DesignError(f"{key}: {x:g}{u} is out of range; expected {op} {hi:g}{u}", field=key)
+
+
+# ------------------------------------------------------------------ path specification
+#: Named shapes a design file may use, with their keys: ("length" keys are scaled by the
+#: file's length unit, "angle" keys are in degrees in the file, "int" keys are counts).
+SHAPES: dict[str, dict[str, str]] = {
+    "ellipse": {"center": "pair", "axes": "pair", "tilt_deg": "angle", "n": "int"},
+    "superellipse": {"center": "pair", "axes": "pair", "exponent": "float",
+                     "tilt_deg": "angle", "n": "int"},
+    "d_stride": {"a": "length", "b": "length", "y0": "length", "n_arc": "int",
+                 "n_chord": "int", "n": "int"},
+    "stair_climber": {"center": "pair", "height": "length", "width": "length",
+                      "tilt_deg": "angle", "n": "int"},
+    "ski": {"center": "pair", "length": "length", "height": "length", "tilt_deg": "angle",
+            "exponent": "float", "n": "int"},
+    "bicycle_circle": {"center": "pair", "radius": "length", "n": "int"},
+}
+
+
+def parse_path(
+    table: Table,
+    scale: float,
+    base_dir: str | os.PathLike[str] = ".",
+    *,
+    allow_resample: bool = False,
+    resample_default: int | None = None,
+) -> tuple[Any, int | None]:
+    """Read one path from ``table``: exactly one of ``points``, ``shape`` or ``csv``.
+
+    Parameters
+    ----------
+    table : Table
+        The ``[path]`` / ``[[paths]]`` table (its own keys are consumed and checked).
+    scale : float
+        Metres per file length unit (:func:`pedalpath.units.length_scale`); set 1.0
+        to keep file units.
+    base_dir : path-like
+        Folder that a relative ``csv`` file name is relative to (the design file's).
+    allow_resample : bool
+        Whether the key ``resample`` (spline refinement count, >= 4) is accepted.
+
+    Returns
+    -------
+    (Path, int or None)
+        The path in scaled units, and the ``resample`` count (or the default).
+    """
+    from pedalpath import paths as P
+
+    name = table.get_str("name", "")
+    given = [k for k in ("points", "shape", "csv") if table.has(k)]
+    if len(given) != 1:
+        raise DesignError(
+            f"{table.where}: {'both ' + ' and '.join(given) if given else 'no path'}; expected "
+            "exactly one of 'points', 'shape' or 'csv'", field=table.where)
+    resample = resample_default
+    if allow_resample:
+        resample = table.get_int("resample", resample_default, min=4, max=MAX_POINTS)
+    kind = given[0]
+    if kind == "points":
+        pts = table.get_points("points") * scale
+        path = P.Path.from_points(pts, name=name, field=table.key("points"))
+    elif kind == "csv":
+        fname = table.get_str("csv")
+        full = FsPath(base_dir) / fname
+        path = P.path_from_csv(full, scale=scale, name=name or FsPath(fname).stem)
+    else:
+        shape = table.get_str("shape", choices=SHAPES)
+        kwargs: dict[str, Any] = {}
+        for key, kind_ in SHAPES[shape].items():
+            if not table.has(key):
+                continue
+            if kind_ == "pair":
+                a, b = table.get_pair(key)
+                kwargs[key] = (a * scale, b * scale)
+            elif kind_ == "length":
+                kwargs[key] = table.get_float(key) * scale
+            elif kind_ == "angle":
+                kwargs["tilt"] = math.radians(table.get_float(key, min=-360.0, max=360.0))
+            elif kind_ == "int":
+                kwargs[key] = table.get_int(key, min=3, max=MAX_POINTS)
+            else:
+                kwargs[key] = table.get_float(key)
+        func = getattr(P, shape)
+        try:
+            path = func(name=name or shape, **kwargs)
+        except DesignError as exc:
+            raise DesignError(f"{table.where}: {exc}", field=table.where) from None
+    table.finish()
+    return path, resample
