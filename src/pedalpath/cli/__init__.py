@@ -29,9 +29,14 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
+#: Top-level sub-command modules and ``robot`` sub-command modules, in help order.
+COMMANDS: tuple[str, ...] = ("demo",)
+ROBOT_COMMANDS: tuple[str, ...] = ()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser (every sub-command registered)."""
-    from pedalpath.cli import demo
+    import importlib
 
     parser = _Parser(
         prog="pedalpath",
@@ -42,8 +47,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"pedalpath {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in (demo,):
-        module.add_parser(sub)
+    for name in COMMANDS:
+        importlib.import_module(f"pedalpath.cli.{name}").add_parser(sub)
+    if ROBOT_COMMANDS:
+        robot = sub.add_parser(
+            "robot", help="the cyclic robot of DeJong et al. (2011): check, simulate, faults"
+        )
+        robot_sub = robot.add_subparsers(
+            dest="robot_command", metavar="ROBOT_COMMAND", parser_class=_Parser
+        )
+        robot.set_defaults(func=None, _help=robot.print_help)
+        for name in ROBOT_COMMANDS:
+            importlib.import_module(f"pedalpath.cli.{name}").add_parser(robot_sub)
     return parser
 
 
@@ -52,7 +67,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "func", None) is None:
-        parser.print_help()
+        getattr(args, "_help", parser.print_help)()
         return EXIT_USAGE
     try:
         return int(args.func(args))
