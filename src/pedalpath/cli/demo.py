@@ -11,11 +11,12 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from typing import Any
 
 from pedalpath.paths import d_stride
 
 #: Vilas & Ghosal section 5.1, the printed Example 1 mechanism [cm, rad].
-EXAMPLE1 = {
+EXAMPLE1: dict[str, Any] = {
     "A": (15.271, -80.0), "l1": 19.980, "l3": 29.740, "l4": 24.750, "l5": 89.246,
     "beta": 0.3146, "delta": 2.3803, "l2": (5.2428, 6.991, 9.236),
 }
