@@ -31,7 +31,7 @@ class _Parser(argparse.ArgumentParser):
 
 #: Top-level sub-command modules and ``robot`` sub-command modules, in help order.
 COMMANDS: tuple[str, ...] = ("demo",)
-ROBOT_COMMANDS: tuple[str, ...] = ()
+ROBOT_COMMANDS: tuple[str, ...] = ("robot_check",)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,182 @@
+"""Figures of the cyclic robot's kinematics (DeJong 2011, Figs. 6-11).
+
+Each function takes computed objects (a :class:`~pedalpath.robot.device.Device`,
+a :class:`~pedalpath.robot.kinematics.JointPath`, a
+:class:`~pedalpath.robot.workspace.ValidityReport`, an
+:class:`~pedalpath.robot.inertia.ApparentInertia`) and returns a matplotlib
+figure; nothing is computed here beyond sampling the device's own maps.
+Axes are labelled in cm and degrees (the edge of the program).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from pedalpath.robot.device import Device
+from pedalpath.robot.inertia import ApparentInertia
+from pedalpath.robot.kinematics import JointPath, PathLike
+from pedalpath.robot.workspace import (
+    ValidityReport,
+    constant_phase_path,
+    constant_phase_paths,
+    height_limit_lines,
+    pedal_at_contacts,
+    singularity_boundaries,
+)
+
+__all__ = [
+    "fig6_four_spaces",
+    "fig7_constant_phase",
+    "fig8_phases",
+    "fig9_singularity_boundaries",
+    "fig10_workspace",
+    "fig11_apparent_inertia",
+]
+
+CM = 100.0
+_BCOL = ("tab:blue", "tab:cyan", "tab:red", "tab:orange")
+
+
+def _plt() -> Any:
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _draw_boundaries(ax: Any, device: Device, only_valid: bool = True) -> None:
+    for b, col in zip(singularity_boundaries(device), _BCOL, strict=True):
+        p = b.pedal.copy()
+        if only_valid:
+            p[~b.within_limits] = np.nan
+        ax.plot(p[:, 0] * CM, p[:, 1] * CM, color=col, lw=1.2, label=b.name)
+    zlo, zhi = height_limit_lines(device)
+    for z in (zlo, zhi):
+        ax.axhline(z * CM, color="0.5", lw=0.8, ls="--")
+
+
+def _closed(a: np.ndarray) -> np.ndarray:
+    return np.concatenate([a, a[:1]], axis=0)
+
+
+def fig6_four_spaces(device: Device, joint_path: JointPath) -> Any:
+    """The path in the four spaces x, d12, theta12, theta34 (DeJong 2011, Fig. 6)."""
+    plt = _plt()
+    jp = joint_path
+    fig, ax = plt.subplots(2, 2, figsize=(9, 8))
+    ax[0, 0].plot(_closed(jp.pedal)[:, 0] * CM, _closed(jp.pedal)[:, 1] * CM, "k")
+    ax[0, 0].set(xlabel="x [cm]", ylabel="z [cm]", title="pedal x")
+    ax[0, 0].set_aspect("equal", adjustable="datalim")
+    ax[0, 1].plot(_closed(jp.d1[:, None])[:, 0] * CM, _closed(jp.d2[:, None])[:, 0] * CM, "k")
+    ax[0, 1].set(xlabel="d1 [cm]", ylabel="d2 [cm]", title="sliders d12")
+    ax[1, 0].plot(np.degrees(jp.theta1), np.degrees(jp.theta2), "k")
+    ax[1, 0].set(xlabel="theta1 [deg]", ylabel="theta2 [deg]", title="cranks theta12")
+    ax[1, 1].plot(np.degrees(jp.theta3), np.degrees(jp.theta4), "k")
+    ax[1, 1].set(xlabel="theta3 [deg]", ylabel="theta4 [deg]", title="differential theta34")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.suptitle("The path in the four spaces (DeJong et al. 2011, Fig. 6)")
+    fig.tight_layout()
+    return fig
+
+
+def fig7_constant_phase(
+    device: Device, phases: ArrayLike = (0.0, math.pi, math.pi / 6)
+) -> Any:
+    """Constant-phase paths: phase 0, pi and pi/6 (DeJong 2011, Fig. 7)."""
+    plt = _plt()
+    ph = np.asarray(phases, dtype=float).ravel()
+    fig, ax = plt.subplots(1, ph.size, figsize=(4 * ph.size, 4), squeeze=False)
+    for a, p in zip(ax[0], ph, strict=True):
+        xy = constant_phase_path(device, float(p))
+        a.plot(_closed(xy)[:, 0] * CM, _closed(xy)[:, 1] * CM, "k")
+        a.set(xlabel="x [cm]", ylabel="z [cm]", title=f"phase = {math.degrees(p):.0f} deg")
+        a.set_aspect("equal", adjustable="datalim")
+        a.grid(alpha=0.3)
+    fig.suptitle("Constant-phase paths (DeJong et al. 2011, Fig. 7)")
+    fig.tight_layout()
+    return fig
+
+
+def fig8_phases(device: Device, joint_path: JointPath | None, path: PathLike | None = None) -> Any:
+    """(a) constant-phase paths 0..pi with the boundary, (b) the phase along the path (Fig. 8)."""
+    plt = _plt()
+    fig, ax = plt.subplots(1, 2, figsize=(11, 5))
+    fam = constant_phase_paths(device, np.linspace(0.0, math.pi, 13))
+    for xy in fam:
+        ax[0].plot(_closed(xy)[:, 0] * CM, _closed(xy)[:, 1] * CM, color="0.6", lw=0.7)
+    _draw_boundaries(ax[0], device)
+    ax[0].set(xlabel="x [cm]", ylabel="z [cm]", title="(a) constant-phase paths, 0 to 180 deg")
+    ax[0].set_aspect("equal", adjustable="datalim")
+    if joint_path is not None:
+        jp = joint_path
+        sc = ax[1].scatter(jp.pedal[:, 0] * CM, jp.pedal[:, 1] * CM, c=np.degrees(jp.phase), s=6,
+                           cmap="viridis")
+        fig.colorbar(sc, ax=ax[1], label="phase theta1 - theta2 [deg]")
+    elif path is not None:
+        xy = path.evaluate(np.linspace(0.0, 1.0, 400))
+        ax[1].plot(xy[:, 0] * CM, xy[:, 1] * CM, "k")
+    _draw_boundaries(ax[1], device)
+    ax[1].set(xlabel="x [cm]", ylabel="z [cm]", title="(b) desired path and its phase")
+    ax[1].set_aspect("equal", adjustable="datalim")
+    fig.suptitle("Phases for paths (DeJong et al. 2011, Fig. 8)")
+    fig.tight_layout()
+    return fig
+
+
+def fig9_singularity_boundaries(device: Device) -> Any:
+    """Boundaries of crank 1 folded and extended, full loci (DeJong 2011, Fig. 9)."""
+    plt = _plt()
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4.5))
+    bs = singularity_boundaries(device)
+    for a, b in zip(ax, bs[:2], strict=True):
+        a.plot(b.pedal[:, 0] * CM, b.pedal[:, 1] * CM, color="0.7", lw=1, label="whole locus")
+        p = b.pedal.copy()
+        p[~b.within_limits] = np.nan
+        a.plot(p[:, 0] * CM, p[:, 1] * CM, "tab:red", lw=2, label="within height limits")
+        a.set(xlabel="x [cm]", ylabel="z [cm]",
+              title=f"{b.name}: theta1 = {math.degrees(b.theta_fixed):.0f} deg")
+        a.set_aspect("equal", adjustable="datalim")
+        a.legend(fontsize=7)
+        a.grid(alpha=0.3)
+    fig.suptitle("Path boundary due to the crank-1 singularities (DeJong et al. 2011, Fig. 9)")
+    fig.tight_layout()
+    return fig
+
+
+def fig10_workspace(device: Device, path: PathLike, report: ValidityReport) -> Any:
+    """The four boundaries, the height limits, the path and its contacts (Fig. 10)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    _draw_boundaries(ax, device)
+    xy = path.evaluate(np.linspace(0.0, 1.0, 600))
+    ax.plot(xy[:, 0] * CM, xy[:, 1] * CM, "k", lw=2, label="desired path")
+    if report.joint_path is not None:
+        pc = pedal_at_contacts(device, report.joint_path)
+        ax.plot(pc[:, 0] * CM, pc[:, 1] * CM, "ko", mfc="w", label="contacts")
+    verdict = "valid" if report.valid else "INVALID: " + ", ".join(sorted(set(report.codes)))
+    ax.set(xlabel="x [cm]", ylabel="z [cm]", title=f"Workspace and path ({verdict})")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=7, loc="best")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def fig11_apparent_inertia(inertia: ApparentInertia) -> Any:
+    """``m_app / I3`` along the path versus theta3 (DeJong 2011, eq. (4), Fig. 11)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    t3 = np.degrees(inertia.theta3 - inertia.theta3[0])
+    ax.plot(t3, inertia.ratio, "k")
+    ax.axhline(inertia.mean, color="tab:blue", ls="--",
+               label=f"mean {inertia.mean:.1f} (gear ratio {inertia.gear_ratio:.2f})")
+    ax.set(xlabel="theta3 from the path start [deg]", ylabel="m_app / I3 [1/m^2]",
+           title="Apparent inertia along the path (DeJong et al. 2011, Fig. 11)")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig

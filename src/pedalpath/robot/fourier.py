@@ -1,0 +1,255 @@
+r"""The desired path in differential space as a Fourier series (DeJong 2011, sec. 5.5).
+
+In theta34 space the path is close to sinusoidal (DeJong Fig. 6), so the
+controller's reference is the truncated series
+
+.. math:: \theta_4 = f(\theta_3) = a_0 + \sum_{k=1}^{K} a_k \cos k\theta_3 + b_k \sin k\theta_3,
+
+2 pi-periodic in theta3 because theta3 advances by exactly one turn per cycle.
+DeJong model it "as a three-term Fourier series, with maximum error under a
+third of a millimeter".  "Three-term" is ambiguous: three coefficients
+(``a0, a1, b1``: order 1) or three harmonics (order 3, seven coefficients);
+:func:`choose_order` tabulates the pedal error of every order so both readings
+can be reported.
+
+The fit is least squares in theta3 with trapezoid weights (the continuous L2
+norm over one turn of theta3).  The pedal error of a model is measured two
+ways: ``path`` error, the distance from the modelled pedal point to the
+desired path (the quantity a path controller sees; Newton projection on the
+path spline), and ``pointwise`` error, the distance to the desired point at the
+same theta3.
+
+References
+----------
+.. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A cyclic robot for lower
+   limb exercise", J. Mech. Des. 133 (2011), doi:10.1115/1.4004648, sec. 5.5.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pedalpath.exceptions import DesignError
+from pedalpath.robot.device import Device
+from pedalpath.robot.kinematics import JointPath, PathLike, inverse_path, pedal_from_theta34
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "DEJONG_TOLERANCE",
+    "FourierOrderError",
+    "Theta4Fourier",
+    "choose_order",
+    "fit_theta4_fourier",
+    "pedal_errors",
+]
+
+DEJONG_TOLERANCE = 0.33e-3  # [m] DeJong 2011 sec. 5.5: "under a third of a millimeter"
+
+
+@dataclass(frozen=True)
+class Theta4Fourier:
+    """``theta4 = f(theta3)`` as a truncated Fourier series (DeJong 2011, sec. 5.5).
+
+    Attributes
+    ----------
+    a0 : float
+        Mean phase term [rad].
+    a, b : ndarray (K,)
+        Cosine and sine coefficients of harmonics 1..K [rad].
+    max_path_error : float
+        Largest distance of the modelled pedal from the desired path [m]
+        (NaN if not measured).
+    max_pointwise_error : float
+        Largest distance from the desired point at the same theta3 [m].
+    """
+
+    a0: float
+    a: FloatArray
+    b: FloatArray
+    max_path_error: float = float("nan")
+    max_pointwise_error: float = float("nan")
+
+    @property
+    def order(self) -> int:
+        """Highest harmonic K."""
+        return int(self.a.size)
+
+    @property
+    def n_coefficients(self) -> int:
+        """``2 K + 1``."""
+        return 2 * self.order + 1
+
+    @property
+    def coefficients(self) -> FloatArray:
+        """``[a0, a1, b1, ..., aK, bK]`` [rad]."""
+        return np.concatenate([[self.a0], np.column_stack([self.a, self.b]).ravel()])
+
+    def evaluate(self, theta3: ArrayLike) -> FloatArray:
+        """theta4 [rad] at ``theta3`` [rad] (DeJong 2011, sec. 5.5)."""
+        return self.derivative(theta3, 0)
+
+    def derivative(self, theta3: ArrayLike, order: int = 1) -> FloatArray:
+        """``d^m theta4 / d theta3^m`` at ``theta3`` [rad] (``m = order >= 0``)."""
+        if not isinstance(order, int | np.integer) or order < 0:
+            raise DesignError(f"order: {order!r}; expected an integer >= 0", field="order")
+        t = np.asarray(theta3, dtype=float)
+        k = np.arange(1, self.order + 1, dtype=float)
+        ph = t[..., None] * k + order * np.pi / 2.0  # d/dt cos(kt) = k cos(kt + pi/2)
+        f = k**order
+        val = np.cos(ph) @ (self.a * f) + np.sin(ph) @ (self.b * f)
+        return val + (self.a0 if order == 0 else 0.0)
+
+
+def _fit(
+    theta3: FloatArray, theta4: FloatArray, order: int
+) -> tuple[float, FloatArray, FloatArray]:
+    t = np.mod(theta3, 2.0 * np.pi)
+    # trapezoid weights in theta3 over one turn (continuous L2 norm)
+    srt = np.argsort(t)
+    ts = t[srt]
+    gaps = np.diff(np.concatenate([ts, ts[:1] + 2.0 * np.pi]))
+    w = np.empty_like(t)
+    w[srt] = 0.5 * (gaps + np.roll(gaps, 1))
+    k = np.arange(1, order + 1)
+    A = np.concatenate([np.ones((t.size, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))], 1)
+    sw = np.sqrt(w)
+    coef, *_ = np.linalg.lstsq(A * sw[:, None], theta4 * sw, rcond=None)
+    return float(coef[0]), coef[1 : order + 1], coef[order + 1 :]
+
+
+def pedal_errors(
+    device: Device, path: PathLike, joint_path: JointPath, model: Theta4Fourier
+) -> tuple[FloatArray, FloatArray]:
+    """Path and pointwise pedal errors [m] of ``model`` at each sample of ``joint_path``.
+
+    The path error is the distance to the desired ``path`` (Newton projection
+    on its parameter, started from the sample's own parameter).
+    """
+    t3 = joint_path.theta3
+    xm = pedal_from_theta34(device, t3, model.evaluate(t3))
+    pointwise = np.hypot(*(xm - joint_path.pedal).T)
+    u = joint_path.u.copy()
+    for _ in range(6):  # minimise |c(u) - xm|^2: (c - xm) . c' = 0
+        c, c1, c2 = path.evaluate(u), path.evaluate(u, 1), path.evaluate(u, 2)
+        r = c - xm
+        g = np.sum(r * c1, -1)
+        gg = np.sum(c1 * c1, -1) + np.sum(r * c2, -1)
+        step = np.where(gg > 0, g / np.where(gg > 0, gg, 1.0), 0.0)
+        step = np.clip(step, -2.0 / u.size, 2.0 / u.size)
+        u = u - step
+        if np.max(np.abs(step)) < 1e-14:
+            break
+    dist = np.hypot(*(path.evaluate(u) - xm).T)
+    return np.minimum(dist, pointwise), pointwise
+
+
+def fit_theta4_fourier(
+    device: Device, joint_path: JointPath, order: int, path: PathLike | None = None
+) -> Theta4Fourier:
+    """Least-squares Fourier model ``theta4 = f(theta3)`` of ``order`` harmonics (sec. 5.5).
+
+    Parameters
+    ----------
+    device : Device
+    joint_path : JointPath
+        From :func:`pedalpath.robot.kinematics.inverse_path`.
+    order : int
+        Number of harmonics K >= 0 (2K + 1 coefficients).
+    path : PathLike, optional
+        The desired path; when given, :attr:`Theta4Fourier.max_path_error` is
+        measured against it, otherwise against the joint path's own samples.
+    """
+    if not isinstance(order, int | np.integer) or order < 0:
+        raise DesignError(f"order: {order!r}; expected an integer >= 0 harmonics", field="order")
+    if 2 * order + 1 > joint_path.n // 2:
+        raise DesignError(
+            f"order: {order} needs more than {joint_path.n} samples; expected order <= "
+            f"{(joint_path.n // 2 - 1) // 2}",
+            field="order",
+        )
+    a0, a, b = _fit(joint_path.theta3, joint_path.theta4, int(order))
+    model = Theta4Fourier(a0, a, b)
+    if path is None:
+        t3 = joint_path.theta3
+        xm = pedal_from_theta34(device, t3, model.evaluate(t3))
+        pw = np.hypot(*(xm - joint_path.pedal).T)
+        return Theta4Fourier(a0, a, b, float("nan"), float(pw.max()))
+    pe, pw = pedal_errors(device, path, joint_path, model)
+    return Theta4Fourier(a0, a, b, float(pe.max()), float(pw.max()))
+
+
+@dataclass(frozen=True)
+class FourierOrderError:
+    """Pedal error of the order-K model (one row of :func:`choose_order`'s table).
+
+    Attributes
+    ----------
+    order : int
+        Harmonics K.
+    n_coefficients : int
+        ``2K + 1``.
+    max_path_error, max_pointwise_error : float
+        [m], see :class:`Theta4Fourier`.
+    """
+
+    order: int
+    n_coefficients: int
+    max_path_error: float
+    max_pointwise_error: float
+
+
+def choose_order(
+    device: Device,
+    path: PathLike,
+    tol: float = DEJONG_TOLERANCE,
+    *,
+    max_order: int = 12,
+    joint_path: JointPath | None = None,
+    n: int = 720,
+) -> tuple[Theta4Fourier, tuple[FourierOrderError, ...]]:
+    """Lowest-order model whose path error is within ``tol`` (DeJong 2011, sec. 5.5).
+
+    Parameters
+    ----------
+    device : Device
+    path : PathLike
+        Desired pedal path [m].
+    tol : float
+        Pedal-position tolerance [m] (default 0.33 mm, DeJong's figure).
+    max_order : int
+        Highest order tried.
+    joint_path : JointPath, optional
+        Reuse an existing :func:`inverse_path` result.
+    n : int
+        Samples per cycle if ``joint_path`` is not given.
+
+    Returns
+    -------
+    model : Theta4Fourier
+        The chosen model; if no order up to ``max_order`` meets ``tol``, the
+        most accurate one (compare its ``max_path_error`` with ``tol``).
+    table : tuple of FourierOrderError
+        Orders 0..``max_order`` (stops early once the error falls below tol / 100).
+    """
+    if not (isinstance(tol, int | float) and np.isfinite(tol) and tol > 0):
+        raise DesignError(f"tol: {tol!r}; expected a positive tolerance [m]", field="tol")
+    jp = joint_path if joint_path is not None else inverse_path(device, path, n)
+    rows: list[FourierOrderError] = []
+    chosen: Theta4Fourier | None = None
+    best: Theta4Fourier | None = None
+    top = min(int(max_order), (jp.n // 2 - 1) // 2)
+    for k in range(top + 1):
+        m = fit_theta4_fourier(device, jp, k, path)
+        rows.append(FourierOrderError(k, 2 * k + 1, m.max_path_error, m.max_pointwise_error))
+        if best is None or m.max_path_error < best.max_path_error:
+            best = m
+        if chosen is None and m.max_path_error <= tol:
+            chosen = m
+        if m.max_path_error <= tol / 100.0 and k >= 3:
+            break
+    assert best is not None
+    return (chosen if chosen is not None else best), tuple(rows)

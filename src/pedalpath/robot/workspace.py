@@ -1,0 +1,446 @@
+r"""Workspace and path validity of the cyclic robot (DeJong 2011, sec. 5.2 and 5.4.1).
+
+*Singularity boundaries* (Figs. 8a, 9): with crank ``i`` fully folded or fully
+extended, slider ``i`` sits at an end of its stroke and the pedal lies on the
+one-degree-of-freedom curve traced as the other crank turns.  The four such
+curves and the two pantograph height limits bound the pedal's workspace.
+
+*Constant-phase paths* (Figs. 7, 8a): ``theta1 - theta2 = phase`` fixed while
+``theta3`` turns; phase 0 gives a nearly horizontal path, phase pi a nearly
+vertical one (sec. 5.2).
+
+*Validity* (sec. 5.4.1, 5.4.2): a desired path is achievable without further
+actuation iff each slider reaches each end of its stroke exactly once per cycle
+(the path touches all four singularity boundaries and crosses none), the
+cranks then turn monotonically, no two contacts coincide ("never at more than
+one singularity at a time"), and the pedal stays within the pantograph's
+height limits.  :func:`check_path` reports every failing condition with where
+it happens and by how much.
+
+Conventions (pedalpath's; the paper gives no numbers): a boundary counts as
+touched when the slider's range along the path meets the stroke end within
+``contact_tol`` (default 0.1 mm); two contacts "coincide" when they are less
+than ``min_separation`` (default 10 deg) of theta3 apart.
+
+References
+----------
+.. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A cyclic robot for lower
+   limb exercise", J. Mech. Des. 133 (2011), doi:10.1115/1.4004648,
+   sec. 5.2, 5.4.1-5.4.2, Figs. 7-10.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pedalpath.exceptions import DesignError
+from pedalpath.robot.device import CrankArm, Device
+from pedalpath.robot.kinematics import (
+    JointPath,
+    PathLike,
+    inverse_path,
+    pedal_from_cranks,
+    pedal_from_sliders,
+    slider_profile,
+)
+
+FloatArray = NDArray[np.float64]
+TWO_PI = 2.0 * math.pi
+
+__all__ = [
+    "CONTACT_NAMES",
+    "Boundary",
+    "TorusReach",
+    "ValidityReport",
+    "check_path",
+    "constant_phase_path",
+    "constant_phase_paths",
+    "extreme_angles",
+    "height_limit_lines",
+    "singularity_boundaries",
+    "torus_reach",
+]
+
+#: The four contacts, in the order used throughout (slider, end of stroke).
+CONTACT_NAMES = ("slider 1 min", "slider 1 max", "slider 2 min", "slider 2 max")
+
+
+def _crank_end_label(crank: CrankArm, end: int) -> str:
+    """'folded' / 'extended' for the stroke end (0 min, 1 max) of ``crank``."""
+    extended = (end == 1) == (crank.side == 1)
+    return "extended" if extended else "folded"
+
+
+def contact_labels(device: Device) -> tuple[str, ...]:
+    """Readable names of the four contacts, e.g. ``'crank 1 folded (slider 1 min)'``."""
+    out = []
+    for i, c in enumerate((device.crank1, device.crank2)):
+        for end in (0, 1):
+            out.append(
+                f"crank {i + 1} {_crank_end_label(c, end)} (slider {i + 1} "
+                f"{'min' if end == 0 else 'max'})"
+            )
+    return tuple(out)
+
+
+def extreme_angles(device: Device) -> FloatArray:
+    """Crank angles [rad] at the stroke ends, shape (2, 2): ``[crank, (min, max)]``."""
+    out = np.empty((2, 2))
+    for i, c in enumerate((device.crank1, device.crank2)):
+        e = c.offset(device.rail_z)
+        r, L = c.radius, c.rod_length
+        # extended: the crank pin lies on the pivot-slider line; folded: opposite the slider
+        ext = math.atan2(e, c.side * math.sqrt((L + r) ** 2 - e * e))
+        fold = math.atan2(e, c.side * math.sqrt((L - r) ** 2 - e * e)) + math.pi
+        out[i] = (fold, ext) if c.side == 1 else (ext, fold)
+    return np.mod(out, TWO_PI)
+
+
+# --------------------------------------------------------------------------- boundaries
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """One singularity boundary curve (DeJong 2011, sec. 5.4.1, Fig. 9).
+
+    Attributes
+    ----------
+    name : str
+        E.g. ``"crank 1 folded (slider 1 min)"``.
+    crank : int
+        The singular crank (1 or 2).
+    end : int
+        0: its slider at the stroke minimum, 1: at the maximum.
+    theta_fixed : float
+        Angle of the singular crank [rad].
+    theta_free : ndarray (m,)
+        Angle of the other crank [rad], one full turn.
+    pedal : ndarray (m, 2)
+        Pedal locus [m]; NaN where the A-frame cannot close.
+    within_limits : ndarray (m,) of bool
+        Slider separation within the pantograph's limits (the part that bounds
+        the workspace).
+    """
+
+    name: str
+    crank: int
+    end: int
+    theta_fixed: float
+    theta_free: FloatArray
+    pedal: FloatArray
+    within_limits: NDArray[np.bool_]
+
+
+def _separation_ok(device: Device, s: FloatArray) -> NDArray[np.bool_]:
+    smin, smax = device.pantograph.separation_limits()
+    return (s >= smin) & (s <= smax)
+
+
+def singularity_boundaries(device: Device, m: int = 361) -> tuple[Boundary, ...]:
+    """The four singularity boundary curves, in the order of :data:`CONTACT_NAMES`."""
+    ang = extreme_angles(device)
+    free = np.linspace(0.0, TWO_PI, m)
+    names = contact_labels(device)
+    out = []
+    for i in range(2):
+        for end in range(2):
+            fixed = np.full(m, ang[i, end])
+            t1, t2 = (fixed, free) if i == 0 else (free, fixed)
+            pedal = pedal_from_cranks(device, t1, t2)
+            d1 = device.crank1.slider_position(t1, device.rail_z)
+            d2 = device.crank2.slider_position(t2, device.rail_z)
+            ok = _separation_ok(device, d2 - d1) & np.isfinite(pedal[:, 1])
+            out.append(
+                Boundary(names[2 * i + end], i + 1, end, float(ang[i, end]), free, pedal, ok)
+            )
+    return tuple(out)
+
+
+def height_limit_lines(device: Device) -> tuple[float, float]:
+    """(z_min, z_max) [m]: the pantograph's pedal height limits (DeJong sec. 5.4.1, note 5)."""
+    lo, hi = device.pantograph.height_limits()
+    return device.rail_z + lo, device.rail_z + hi
+
+
+def constant_phase_path(device: Device, phase: float, n: int = 360) -> FloatArray:
+    """Pedal path [m], shape (n, 2), for constant ``theta1 - theta2 = phase`` [rad].
+
+    ``theta1 = theta3 + phase/2``, ``theta2 = theta3 - phase/2``, theta3 in
+    [0, 2 pi) (DeJong 2011, sec. 5.2, Figs. 7, 8a).  NaN where the A-frame
+    cannot close.
+    """
+    t3 = TWO_PI * np.arange(n) / n
+    return pedal_from_cranks(device, t3 + 0.5 * phase, t3 - 0.5 * phase)
+
+
+def constant_phase_paths(device: Device, phases: ArrayLike, n: int = 360) -> FloatArray:
+    """Family of constant-phase paths, shape (len(phases), n, 2) [m] (DeJong Fig. 8a)."""
+    ph = np.asarray(phases, dtype=float).reshape(-1, 1)
+    t3 = TWO_PI * np.arange(n) / n
+    return pedal_from_cranks(device, t3 + 0.5 * ph, t3 - 0.5 * ph)
+
+
+@dataclass(frozen=True)
+class TorusReach:
+    """Which share of the (theta1, theta2) torus the linkage can assemble.
+
+    Attributes
+    ----------
+    cannot_close : float
+        Fraction where the A-frame cannot close (``d2 - d1 > 2 a``) [-].
+    sliders_cross : float
+        Fraction where slider 2 would be behind slider 1 (``d2 < d1``) [-].
+    outside_limits : float
+        Fraction outside the pantograph's separation limits (includes both above) [-].
+    """
+
+    cannot_close: float
+    sliders_cross: float
+    outside_limits: float
+
+
+def torus_reach(device: Device, m: int = 256) -> TorusReach:
+    """Shares of the crank-angle torus where the device cannot assemble (m x m grid)."""
+    t = TWO_PI * np.arange(m) / m
+    d1 = device.crank1.slider_position(t, device.rail_z)[:, None]
+    d2 = device.crank2.slider_position(t, device.rail_z)[None, :]
+    s = d2 - d1
+    a = device.pantograph.link_length
+    return TorusReach(
+        float(np.mean(s > 2.0 * a)),
+        float(np.mean(s < 0.0)),
+        float(np.mean(~_separation_ok(device, s))),
+    )
+
+
+# --------------------------------------------------------------------------- validity
+
+
+@dataclass(frozen=True)
+class ValidityReport:
+    """Result of :func:`check_path` (DeJong 2011, sec. 5.4.1).
+
+    Attributes
+    ----------
+    valid : bool
+        Every condition holds.
+    problems : tuple of str
+        One readable sentence per failing condition (where, by how much).
+    codes : tuple of str
+        Machine-readable code of each problem, same order: ``"unreachable"``,
+        ``"height_limit"``, ``"reversal"``, ``"stroke_exceeded"``,
+        ``"boundary_missed"``, ``"simultaneous_contacts"``, ``"not_monotonic"``.
+    boundary_contacts_theta3 : ndarray (4,)
+        theta3 [rad, in [0, 2 pi)] at each contact (order :data:`CONTACT_NAMES`);
+        NaN when the crank angles could not be formed.
+    contact_u : ndarray (4,)
+        Path parameter of each slider extreme along the path.
+    min_contact_separation : float
+        Smallest theta3 distance between two contacts [rad] (NaN if unknown).
+    closest_contacts : tuple of int
+        Indices of the two closest contacts (empty if unknown).
+    stroke_gaps : ndarray (2, 2)
+        ``[slider, (min, max)]``: slider extreme along the path minus the
+        stroke end [m]; 0 for an exact touch, outward-positive means too far:
+        ``(lo_stroke - lo_path, hi_path - hi_stroke)``.
+    height_range : tuple of float
+        (z_min, z_max) of the path [m].
+    height_limits : tuple of float
+        The pantograph's (z_min, z_max) [m].
+    phase_range : float
+        Variation of ``theta1 - theta2`` along the path [rad] (NaN if unknown).
+    joint_path : JointPath or None
+        The path in joint space when it could be formed.
+    """
+
+    valid: bool
+    problems: tuple[str, ...]
+    codes: tuple[str, ...]
+    boundary_contacts_theta3: FloatArray
+    contact_u: FloatArray
+    min_contact_separation: float
+    closest_contacts: tuple[int, ...]
+    stroke_gaps: FloatArray
+    height_range: tuple[float, float]
+    height_limits: tuple[float, float]
+    phase_range: float
+    joint_path: JointPath | None
+
+
+def _where(u: float, p: FloatArray) -> str:
+    return f"u = {u:.3f} (x = {p[0]:.3f} m, z = {p[1]:.3f} m)"
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """Cyclic runs [start, stop] (inclusive) of True in ``mask``."""
+    n = mask.size
+    if mask.all():
+        return [(0, n - 1)]
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return []
+    starts = [int(i) for i in idx if not mask[i - 1]]
+    out = []
+    for s in starts:
+        e = s
+        while mask[(e + 1) % n]:
+            e = (e + 1) % n
+        out.append((s, e))
+    return out
+
+
+def _run_indices(s: int, e: int, n: int) -> NDArray[np.intp]:
+    return np.arange(s, (e if e >= s else e + n) + 1) % n
+
+
+def _circular_gaps(theta: FloatArray) -> tuple[float, tuple[int, int]]:
+    t = np.mod(theta, TWO_PI)
+    best, pair = math.inf, (0, 0)
+    for i in range(t.size):
+        for j in range(i + 1, t.size):
+            g = abs(t[i] - t[j]) % TWO_PI
+            g = min(g, TWO_PI - g)
+            if g < best:
+                best, pair = g, (i, j)
+    return best, pair
+
+
+def check_path(
+    device: Device,
+    path: PathLike,
+    n: int = 720,
+    *,
+    contact_tol: float = 1e-4,
+    min_separation: float = math.radians(10.0),
+    direction: int = 1,
+) -> ValidityReport:
+    """Check a desired pedal path on a device (DeJong 2011, sec. 5.4.1-5.4.2).
+
+    Parameters
+    ----------
+    device : Device
+    path : PathLike
+        Closed pedal path [m].
+    n : int
+        Samples per cycle.
+    contact_tol : float
+        Largest gap between a slider's range and its stroke end that still
+        counts as touching the boundary [m].
+    min_separation : float
+        Smallest theta3 distance allowed between two contacts [rad].
+    direction : {+1, -1}
+        Sense in which the cranks turn as the path is traversed.
+
+    Returns
+    -------
+    ValidityReport
+    """
+    for name, v in (("contact_tol", contact_tol), ("min_separation", min_separation)):
+        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+            raise DesignError(f"{name}: {v!r}; expected a positive number", field=name)
+    device.validate()
+    prof = slider_profile(device, path, n)
+    problems: list[str] = []
+    codes: list[str] = []
+    z = prof.pedal[:, 1]
+    hr = (float(np.nanmin(z)), float(np.nanmax(z)))
+    hl = height_limit_lines(device)
+    gaps = np.full((2, 2), np.nan)
+    nan4 = np.full(4, np.nan)
+
+    def add(code: str, text: str) -> None:
+        codes.append(code)
+        problems.append(text)
+
+    # 1. the A-frame must reach every point
+    bad = ~np.isfinite(prof.d[0])
+    top = device.rail_z + device.pantograph.ratio * device.pantograph.link_length
+    outside = np.where(z > top, z - top, device.rail_z - z)
+    for s, e in _runs(bad):
+        idx = _run_indices(s, e, n)
+        k = int(idx[np.argmax(outside[idx])])
+        side = "above the pantograph's reach" if z[k] > top else "below the rail"
+        add("unreachable", f"the pedal is {side} from {_where(prof.u[s], prof.pedal[s])} to "
+            f"u = {prof.u[e]:.3f}, by up to {outside[k] * 1e3:.1f} mm (reach: z in "
+            f"[{device.rail_z:.3f}, {top:.3f}] m)")
+    # 2. pantograph height limits
+    zlo, zhi = hl
+    for mask, lim, word in ((z > zhi + 1e-12, zhi, "above the maximum"),
+                            (z < zlo - 1e-12, zlo, "below the minimum")):
+        for s, e in _runs(mask & ~bad):
+            idx = _run_indices(s, e, n)
+            k = int(idx[np.argmax(np.abs(z[idx] - lim))])
+            add("height_limit", f"the pedal is {word} height {lim:.3f} m of the pantograph from "
+                f"u = {prof.u[s]:.3f} to u = {prof.u[e]:.3f}, by up to "
+                f"{abs(z[k] - lim) * 1e3:.1f} mm at {_where(prof.u[k], prof.pedal[k])}")
+    if bad.any():
+        return ValidityReport(False, tuple(problems), tuple(codes), nan4, nan4, math.nan, (),
+                              gaps, hr, hl, math.nan, None)
+
+    # 3. each slider turns exactly twice (once at each end): else a crank reverses
+    cranks = (device.crank1, device.crank2)
+    labels = contact_labels(device)
+    for i in range(2):
+        tp = prof.turning[i]
+        if tp.size != 2:
+            vals = prof.d[i][tp]
+            depth = float(np.min(np.abs(np.diff(np.append(vals, vals[:1]))))) if tp.size else 0.0
+            locs = ", ".join(f"{prof.u[k]:.3f}" for k in tp[:8])
+            add("reversal", f"slider {i + 1} reverses {tp.size} times per cycle (at u = {locs}); "
+                f"expected 2 (once at each end of its stroke): crank {i + 1} would have to turn "
+                f"back; the shallowest reversal is {depth * 1e3:.1f} mm")
+
+    # 4./5. strokes: touch every boundary, cross none
+    for i in range(2):
+        lo, hi = cranks[i].stroke(device.rail_z)
+        plo, phi = prof.extreme_d[i]
+        gaps[i] = (lo - plo, phi - hi)
+        for end, gap, dval, sval in ((0, lo - plo, plo, lo), (1, phi - hi, phi, hi)):
+            u_e = prof.extreme_u[i, end]
+            where = _where(u_e, np.asarray(path.evaluate(u_e)))
+            if gap > contact_tol:
+                add("stroke_exceeded", f"slider {i + 1} must reach {dval:.4f} m at {where}, "
+                    f"{gap * 1e3:.1f} mm beyond the end of its stroke {sval:.4f} m: the path "
+                    f"crosses the {labels[2 * i + end]} boundary (stride too long for the device)")
+            elif gap < -contact_tol:
+                add("boundary_missed", f"the path misses the {labels[2 * i + end]} boundary by "
+                    f"{-gap * 1e3:.1f} mm: slider {i + 1} only reaches {dval:.4f} m (at {where}), "
+                    f"its stroke ends at {sval:.4f} m, so crank {i + 1} cannot pass its "
+                    "singularity")
+    if any(c in ("reversal", "stroke_exceeded", "boundary_missed") for c in codes):
+        return ValidityReport(False, tuple(problems), tuple(codes), nan4,
+                              prof.extreme_u.reshape(4), math.nan, (), gaps, hr, hl, math.nan,
+                              None)
+
+    # 6. joint space: contacts apart, cranks monotonic
+    jp = inverse_path(device, path, n, direction=direction, contact_tol=contact_tol,
+                      profile=prof)
+    c3 = np.mod(jp.contact_theta3, TWO_PI)
+    sep, pair = _circular_gaps(c3)
+    if sep < min_separation:
+        i, j = pair
+        add("simultaneous_contacts", f"the {labels[i]} and {labels[j]} contacts are only "
+            f"{math.degrees(sep):.1f} deg of theta3 apart (at u = {jp.contact_u[i]:.3f} and "
+            f"u = {jp.contact_u[j]:.3f}); expected at least {math.degrees(min_separation):.1f} deg "
+            "(never at two singularities at once)")
+    for i, t in enumerate((jp.theta1, jp.theta2)):
+        step = np.diff(t) * direction
+        if np.any(step <= 0):
+            k = int(np.argmin(step))
+            add("not_monotonic", f"crank {i + 1} turns back by {math.degrees(-step[k]):.2f} deg "
+                f"at {_where(jp.u[k], jp.pedal[k])}; expected a monotonic crank")
+    return ValidityReport(
+        not problems, tuple(problems), tuple(codes), c3, jp.contact_u.copy(), float(sep), pair,
+        gaps, hr, hl, float(np.ptp(jp.phase)), jp,
+    )
+
+
+def pedal_at_contacts(device: Device, joint_path: JointPath) -> FloatArray:
+    """Pedal positions [m] at the four contacts, shape (4, 2)."""
+    d1 = device.crank1.slider_position(joint_path.contact_theta[:, 0], device.rail_z)
+    d2 = device.crank2.slider_position(joint_path.contact_theta[:, 1], device.rail_z)
+    return pedal_from_sliders(device, d1, d2)
