@@ -31,7 +31,7 @@ class _Parser(argparse.ArgumentParser):
 
 #: Top-level sub-command modules and ``robot`` sub-command modules, in help order.
 COMMANDS: tuple[str, ...] = ("demo",)
-ROBOT_COMMANDS: tuple[str, ...] = ("robot_check",)
+ROBOT_COMMANDS: tuple[str, ...] = ("robot_check", "robot_simulate")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -62,6 +62,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    """``text`` on one line (an error report is exactly one line of stderr)."""
+    return " ".join(text.split("\n")).strip()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``pedalpath`` console script."""
     parser = build_parser()
@@ -72,13 +77,30 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except (DesignError, SimulationError) as exc:
-        sys.stderr.write(f"pedalpath: error: {exc}\n")
+        sys.stderr.write(f"pedalpath: error: {_one_line(str(exc))}\n")
         return EXIT_USAGE
     except FileNotFoundError as exc:
         sys.stderr.write(f"pedalpath: error: {exc.filename}: no such file\n")
         return EXIT_USAGE
     except IsADirectoryError as exc:
         sys.stderr.write(f"pedalpath: error: {exc.filename}: is a directory, expected a file\n")
+        return EXIT_USAGE
+    except NotADirectoryError as exc:
+        sys.stderr.write(f"pedalpath: error: {exc.filename}: a part of this path is a file, "
+                         "expected a folder\n")
+        return EXIT_USAGE
+    except FileExistsError as exc:
+        sys.stderr.write(f"pedalpath: error: {exc.filename}: exists and is not a folder, "
+                         "expected a folder or a new name\n")
+        return EXIT_USAGE
+    except OSError as exc:  # permission denied, disk full, read-only file system, ...
+        where = f"{exc.filename}: " if exc.filename else ""
+        what = exc.strerror or str(exc) or type(exc).__name__
+        sys.stderr.write(f"pedalpath: error: {where}{what}\n")
+        return EXIT_USAGE
+    except MemoryError:
+        sys.stderr.write("pedalpath: error: out of memory; expected a smaller design (fewer "
+                         "points, samples or cycles)\n")
         return EXIT_USAGE
     except KeyboardInterrupt:
         sys.stderr.write("pedalpath: interrupted; no partial files were written\n")

@@ -1,0 +1,250 @@
+"""Schema of a cyclic-robot *simulation* design file (``pedalpath robot simulate FILE``).
+
+A simulation file is a robot design file (:mod:`pedalpath.design.robot`: ``[path]``,
+``[device]``, ``[dimensioning]``, ``[check]``) plus four tables of its own.  Units: rpm,
+degrees, W, kg, N m/rad, N m s/rad, Hz; lengths in the file's ``length_unit``.  Unknown
+keys are errors.  Layout::
+
+    [masses]            # only when the crank arms are dimensioned (no [device.crank1/2])
+    crank_mass = 2.0    # kg, each crank (centre of mass at r/2)
+    rod_mass = 1.5      # kg, each rod
+    slider_mass = 1.0   # kg, each slider
+    crank_inertia = ... # kg m^2 about the centre of mass (default: slender bar m r^2/12)
+    rod_inertia = ...   # kg m^2 (default: slender bar m L^2/12)
+
+    [user]              # DeJong 2011 sec. 6.1; pedalpath.robot.user
+    power_w = 300.0     # mean power to deliver
+    cadence_rpm = 88.4  # cadence the power is meant at (default sqrt(P/b), b w^2 = P)
+    n_terms = 11        # Fourier terms in theta3
+    body_mass = 104.0   # kg          \\
+    peak_vertical_bw = 1.6            |  the Fig. 3 shape (UserForceShape), or
+    base_vertical_bw = 0.05           |
+    fore_aft_bw = 0.19                |
+    peak_angle_deg = 225.0            |
+    concentration = 1.75              /
+    force_table = "force.csv"         # a measured cycle: angle [deg], Fx [N], Fz [N]
+    enabled = true
+
+    [controller]        # DeJong eq. (5); pedalpath.robot.control
+    stiffness = 2.0e5   # K, N m/rad
+    damping = 400.0     # B, N m s/rad
+    projection = "normal"   # | "tau3_zero" | "gradient"
+    reference_order = 3     # harmonics of theta4 = f(theta3) (default: robot.fourier.choose_order)
+    sample_rate_hz = 1000.0 # discrete-time controller (omit: continuous)
+    encoder_counts = 65536  # per revolution (omit: exact angles)
+    enabled = true
+
+    [simulation]
+    cycles = 15.0
+    rate_hz = 1000.0
+    method = "rk4"          # | "adaptive"
+    initial_cadence_rpm = 90.0
+    theta3_start_deg = 0.0
+    steady_tol = 1e-3
+    analysis_cycles = 2
+    gravity = 9.80665
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path as FsPath
+from typing import Any
+
+from pedalpath.design.common import Table, load_toml
+from pedalpath.design.robot import RobotDesign, parse_robot_design
+from pedalpath.exceptions import DesignError
+from pedalpath.robot.control import PathController, Projection
+from pedalpath.robot.dynamics import GRAVITY
+from pedalpath.robot.user import UserForceShape, UserForceTable, read_force_table
+from pedalpath.units import DEG, RPM
+
+__all__ = ["MassSettings", "SimulationDesign", "SimulationSettings", "UserSettings",
+           "load_simulation_design", "parse_simulation_design"]
+
+OWN_TABLES = ("masses", "user", "controller", "simulation")
+
+
+@dataclass(frozen=True)
+class MassSettings:
+    """Crank-arm masses for a dimensioned device [kg], inertias [kg m^2] (None: slender bar)."""
+
+    crank_mass: float = 0.0
+    rod_mass: float = 0.0
+    slider_mass: float = 0.0
+    crank_inertia: float | None = None
+    rod_inertia: float | None = None
+
+
+@dataclass(frozen=True)
+class UserSettings:
+    """The ``[user]`` table, SI.
+
+    Attributes
+    ----------
+    model : UserForceShape or UserForceTable
+    power : float or None
+        Mean power [W] (None: the model's own magnitude).
+    cadence : float or None
+        theta3 rate the power is meant at [rad/s] (None: ``sqrt(P/b)``).
+    n_terms : int
+    enabled : bool
+    """
+
+    model: UserForceShape | UserForceTable
+    power: float | None = 300.0
+    cadence: float | None = None
+    n_terms: int = 11
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class SimulationSettings:
+    """The ``[simulation]`` table, SI."""
+
+    cycles: float = 15.0
+    rate: float = 1000.0
+    method: str = "rk4"
+    initial_cadence: float = 90.0 * RPM
+    theta3_start: float = 0.0
+    steady_tol: float = 1e-3
+    analysis_cycles: int = 2
+    gravity: float = GRAVITY
+
+
+@dataclass(frozen=True)
+class SimulationDesign:
+    """A validated simulation design file."""
+
+    robot: RobotDesign
+    masses: MassSettings | None
+    user: UserSettings
+    controller: PathController
+    reference_order: int | None
+    simulation: SimulationSettings
+
+
+def load_simulation_design(filename: str | os.PathLike[str]) -> SimulationDesign:
+    """Read and validate a simulation design file (DesignError names the key)."""
+    data = load_toml(filename)
+    return parse_simulation_design(data, base_dir=FsPath(filename).resolve().parent,
+                                   source=os.fspath(filename))
+
+
+def _masses(t: Table | None) -> MassSettings | None:
+    if t is None:
+        return None
+    m = MassSettings(
+        crank_mass=t.get_float("crank_mass", 0.0, min=0.0, unit="kg"),
+        rod_mass=t.get_float("rod_mass", 0.0, min=0.0, unit="kg"),
+        slider_mass=t.get_float("slider_mass", 0.0, min=0.0, unit="kg"),
+        crank_inertia=t.get_float("crank_inertia", None, min=0.0, unit="kg m^2"),
+        rod_inertia=t.get_float("rod_inertia", None, min=0.0, unit="kg m^2"),
+    )
+    t.finish()
+    return m
+
+
+def _user(t: Table | None, base_dir: FsPath) -> UserSettings:
+    if t is None:
+        return UserSettings(UserForceShape())
+    table = t.get_str("force_table", None)
+    shape_keys = ("body_mass", "peak_vertical_bw", "base_vertical_bw", "fore_aft_bw",
+                  "peak_angle_deg", "concentration")
+    model: UserForceShape | UserForceTable
+    if table is not None:
+        given = [k for k in shape_keys if t.has(k)]
+        if given:
+            raise DesignError(f"{t.key(given[0])}: given with force_table; expected either a "
+                              "force table or the shape keys", field=t.key(given[0]))
+        p = FsPath(table)
+        model = read_force_table(p if p.is_absolute() else base_dir / p)
+    else:
+        d = UserForceShape()
+        model = UserForceShape(
+            body_mass=t.get_float("body_mass", d.body_mass, min=0.0, min_inclusive=False,
+                                  unit="kg"),
+            peak_vertical=t.get_float("peak_vertical_bw", d.peak_vertical, min=0.0),
+            base_vertical=t.get_float("base_vertical_bw", d.base_vertical, min=0.0),
+            fore_aft=t.get_float("fore_aft_bw", d.fore_aft, min=0.0),
+            peak_angle=t.get_float("peak_angle_deg", math.degrees(d.peak_angle), min=-360.0,
+                                   max=720.0, unit="deg") * DEG,
+            concentration=t.get_float("concentration", d.concentration, min=0.0,
+                                      min_inclusive=False),
+        )
+    power = t.get_float("power_w", 300.0, min=0.0, min_inclusive=False, unit="W")
+    cad = t.get_float("cadence_rpm", None, min=0.0, min_inclusive=False, unit="rpm")
+    n_terms = t.get_int("n_terms", 11, min=1, max=201)
+    if n_terms % 2 == 0:
+        raise DesignError(f"{t.key('n_terms')}: {n_terms}; expected an odd number (a constant "
+                          "plus cosine/sine pairs)", field=t.key("n_terms"))
+    enabled = t.get_bool("enabled", True)
+    t.finish()
+    return UserSettings(model, power, None if cad is None else cad * RPM, n_terms, enabled)
+
+
+def _controller(t: Table | None) -> tuple[PathController, int | None]:
+    if t is None:
+        return PathController(), None
+    proj = t.get_str("projection", "normal", choices=[p.value for p in Projection])
+    sr = t.get_float("sample_rate_hz", None, min=0.0, min_inclusive=False, unit="Hz")
+    ec = t.get_int("encoder_counts", None, min=4)
+    order = t.get_int("reference_order", None, min=0, max=60)
+    c = PathController(
+        stiffness=t.get_float("stiffness", 2.0e5, min=0.0, unit="N m/rad"),
+        damping=t.get_float("damping", 400.0, min=0.0, unit="N m s/rad"),
+        projection=Projection(proj),
+        sample_rate=sr,
+        encoder_counts=ec,
+        enabled=t.get_bool("enabled", True),
+    )
+    t.finish()
+    return c, order
+
+
+def _simulation(t: Table | None) -> SimulationSettings:
+    d = SimulationSettings()
+    if t is None:
+        return d
+    s = SimulationSettings(
+        cycles=t.get_float("cycles", d.cycles, min=0.0, min_inclusive=False, max=10_000.0),
+        rate=t.get_float("rate_hz", d.rate, min=10.0, max=1e6, unit="Hz"),
+        method=t.get_str("method", d.method, choices=("rk4", "adaptive")),
+        initial_cadence=t.get_float("initial_cadence_rpm", d.initial_cadence / RPM, min=0.0,
+                                    min_inclusive=False, max=1000.0, unit="rpm") * RPM,
+        theta3_start=t.get_float("theta3_start_deg", 0.0, unit="deg") * DEG,
+        steady_tol=t.get_float("steady_tol", d.steady_tol, min=0.0, min_inclusive=False,
+                               max=1.0),
+        analysis_cycles=t.get_int("analysis_cycles", d.analysis_cycles, min=1, max=1000),
+        gravity=t.get_float("gravity", d.gravity, min=0.0, unit="m/s^2"),
+    )
+    t.finish()
+    if s.method == "rk4" and s.cycles * 2 * math.pi / s.initial_cadence * s.rate > 5e7:
+        raise DesignError(f"simulation.cycles: {s.cycles:g} cycles at {s.rate:g} Hz is over "
+                          "5e7 steps; expected a shorter run", field="simulation.cycles")
+    return s
+
+
+def parse_simulation_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = ".",
+                            source: str = "") -> SimulationDesign:
+    """Validate parsed TOML ``data``: the robot tables and the simulation tables."""
+    if not isinstance(data, dict):
+        raise DesignError("design: not a table; expected a TOML document")
+    rest = dict(data)
+    own = {k: rest.pop(k) for k in OWN_TABLES if k in rest}
+    robot = parse_robot_design(rest, base_dir=base_dir, source=source)
+    top = Table(own, "")
+    masses = _masses(top.get_table("masses"))
+    user = _user(top.get_table("user"), FsPath(base_dir))
+    controller, order = _controller(top.get_table("controller"))
+    sim = _simulation(top.get_table("simulation"))
+    top.finish()
+    if masses is not None and robot.device is not None:
+        raise DesignError("masses: given with both crank arms in [device]; expected the crank "
+                          "masses in [device.crank1] / [device.crank2] instead", field="masses")
+    if controller.sample_rate is not None and sim.method != "rk4":
+        raise DesignError("controller.sample_rate_hz: a sampled controller needs "
+                          "simulation.method = 'rk4'", field="controller.sample_rate_hz")
+    return SimulationDesign(robot, masses, user, controller, order, sim)

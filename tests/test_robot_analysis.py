@@ -1,0 +1,123 @@
+"""Power, sizing, energy flow and apparent inertia (DeJong 2011 sec. 5.4.3, 6.2, 6.3) on the
+shipped section 6 example."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+from pedalpath.cli.robot_simulate import run_simulation
+from pedalpath.design.simulate import load_simulation_design
+from pedalpath.robot.analysis import PAPER_SECTION_6_2, analyze, apparent_inertia_ratio
+from pedalpath.robot.inertia import apparent_inertia
+
+EXAMPLE = pathlib.Path(__file__).resolve().parents[1] / "examples" / "dejong_section6.toml"
+
+
+@pytest.fixture(scope="module")
+def outcome():
+    return run_simulation(load_simulation_design(EXAMPLE))
+
+
+def test_section_6_2_targets(outcome) -> None:
+    """DeJong sec. 6.2: path error < 2 mm, P3 <= 0 throughout, 3-4 far smaller than 1-2."""
+    a = outcome.analysis
+    assert a.max_path_error < PAPER_SECTION_6_2["max_path_error_mm"] * 1e-3
+    assert a.p3_always_absorbing
+    assert a.size_ratio >= 1.5
+    assert all(outcome.targets.values())
+
+
+def test_p1_and_p2_nearly_equal_and_opposite(outcome) -> None:
+    """DeJong sec. 6.2: "the powers at 1 and 2 are nearly opposite and equal"."""
+    r = outcome.result
+    P = r.power[r.window(2)]
+    assert np.corrcoef(P[:, 0], P[:, 1])[0, 1] < -0.8
+    big = np.maximum(np.abs(P[:, 0]), np.abs(P[:, 1])) > 500.0
+    assert np.all(np.sign(P[big, 0]) != np.sign(P[big, 1]))
+
+
+def test_power_identity_and_eq6_expansion(outcome) -> None:
+    """P1 + P2 = P3 + P4 (to 1e-9 of the peak) and P3 = (t1 w1 + t1 w2 + t2 w1 + t2 w2)/2
+    (DeJong eq. (6), expanded form)."""
+    r = outcome.result
+    a = outcome.analysis
+    peak = np.abs(r.power).max()
+    assert a.power_identity_max_error < 1e-9 * peak
+    t1, t2 = r.tau12[:, 0], r.tau12[:, 1]
+    w1, w2 = r.qd[:, 0], r.qd[:, 1]
+    p3 = 0.5 * (t1 * w1 + t1 * w2 + t2 * w1 + t2 * w2)
+    np.testing.assert_allclose(r.power[:, 2], p3, atol=1e-9 * peak)
+
+
+def test_net_energy_equal_at_both_locations_and_negative(outcome) -> None:
+    """DeJong sec. 6.2 / Fig. 13: "the net power at each location is the same and always
+    negative"."""
+    R = outcome.analysis.ratings
+    e12 = R["1"].net_energy_per_cycle + R["2"].net_energy_per_cycle
+    e34 = R["3"].net_energy_per_cycle + R["4"].net_energy_per_cycle
+    assert e12 == pytest.approx(e34, rel=1e-9)
+    assert e34 < 0
+    assert outcome.analysis.passive_3_4
+    assert "damper alone suffices" in outcome.analysis.passivity
+
+
+def test_cadence_is_consequence_of_power_and_damping(outcome) -> None:
+    """Steady cadence satisfies b w^2 = user power within 1 % (DESIGN.md, sec. 6.2)."""
+    r, a = outcome.result, outcome.analysis
+    assert r.steady and 0 < r.steady_cycle < r.cycle_cadence.size
+    b = outcome.device.differential.damping
+    assert b * a.cadence**2 == pytest.approx(a.user_power, rel=0.01)
+    assert a.user_power == pytest.approx(300.0, rel=0.02)
+    assert a.cadence * 60 / (2 * math.pi) == pytest.approx(88.4, abs=0.5)
+    assert abs(a.controller_power) < 0.01 * a.user_power  # normal projection: ~no work
+
+
+def test_work_energy_balance_over_window(outcome) -> None:
+    """Independent check of the integration: the change of mechanical energy over the last
+    two cycles equals the work of the user, the damper and the controller."""
+    r = outcome.result
+    sl = r.window(2)
+    t = r.t[sl]
+    pin = r.user_power[sl] + r.power[sl, 2] + r.power[sl, 3]
+    work = float(np.sum(0.5 * (pin[1:] + pin[:-1]) * np.diff(t)))
+    E = r.kinetic_energy[sl] + r.potential_energy[sl]
+    throughput = float(np.sum(0.5 * np.abs(pin[1:] + pin[:-1]) * np.diff(t)))
+    assert E[-1] - E[0] == pytest.approx(work, abs=1e-5 * throughput)
+
+
+def test_ratings_are_consistent(outcome) -> None:
+    a, r = outcome.analysis, outcome.result
+    sl = r.window(2)
+    for i, k in enumerate(("1", "2", "3", "4")):
+        R = a.ratings[k]
+        assert R.corner_power >= R.peak_power - 1e-9
+        assert R.peak_power == pytest.approx(np.abs(r.power[sl, i]).max())
+        assert R.min_power <= R.mean_power <= R.max_power
+    # the 3-4 sizes against the paper's (750 W and 470 W): same order of magnitude
+    assert 0.5 < a.ratings["3"].peak_power / PAPER_SECTION_6_2["peak_power_w"]["3"] < 2.0
+    assert 0.5 < a.ratings["4"].peak_power / PAPER_SECTION_6_2["peak_power_w"]["4"] < 2.0
+
+
+def test_apparent_inertia_matches_kinematic_eq4(outcome) -> None:
+    """Eq. (4) from the simulated rates against robot.inertia's kinematic evaluation
+    along the commanded path (an independent implementation, spectral derivatives)."""
+    sim = apparent_inertia_ratio(outcome.result, outcome.result.window(1))
+    kin = apparent_inertia(outcome.joint_path)
+    assert sim.min() == pytest.approx(kin.minimum, rel=0.03)
+    assert sim.max() == pytest.approx(kin.maximum, rel=0.03)
+    assert sim.mean() == pytest.approx(kin.mean, rel=0.03)
+    # DeJong Fig. 11: 8..136, mean ~32 for their geometry; ours is the same order
+    assert 5.0 < sim.min() and sim.max() < 200.0 and 15.0 < sim.mean() < 60.0
+
+
+def test_analysis_window_length(outcome) -> None:
+    r = outcome.result
+    one = analyze(r, 1)
+    assert one.cycles == 1
+    sl = r.window(1)
+    span = r.t[sl][-1] - r.t[sl][0]
+    assert span == pytest.approx(2 * math.pi / r.cycle_cadence[-1], abs=2 * r.dt)
