@@ -8,7 +8,7 @@ import pathlib
 SRC = pathlib.Path(__file__).resolve().parents[1] / "src" / "pedalpath"
 CORE = ["paths.py", "geometry.py", "units.py", "exceptions.py", "fourbar", "robot"]
 FORBIDDEN = ("matplotlib", "pedalpath.cli", "pedalpath.plots", "pedalpath.report",
-             "pedalpath.animate", "pedalpath.design", "tqdm", "PIL")
+             "pedalpath.export", "pedalpath.animate", "pedalpath.design", "ezdxf", "tqdm", "PIL")
 
 
 def _imports(path: pathlib.Path) -> set[str]:

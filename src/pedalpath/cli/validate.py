@@ -1,0 +1,134 @@
+"""``pedalpath validate FILE``: check a design file without running it.
+
+The design type is detected from the file's tables: a four-bar *synthesis* design has
+``[[paths]]`` (or ``adjustment``); a *robot* design has a ``[path]`` table, and is a robot
+*simulation* design when it also has any of ``[masses]``, ``[user]``, ``[controller]``,
+``[simulation]``.  The matching schema reader (:mod:`pedalpath.design.synth`,
+:mod:`pedalpath.design.robot`, :mod:`pedalpath.design.simulate`) then reads it strictly —
+units converted, paths built, every key and range checked — but nothing is computed (no
+synthesis, no dimensioning, no simulation).
+
+Prints one line, e.g. ``FILE: valid synth design (3 paths, cm)``, and exits 0; a problem is
+raised as :class:`~pedalpath.exceptions.DesignError` (the dispatcher prints it as one line
+and exits 2).  ``--json`` prints one JSON object instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path as FsPath
+from typing import Any
+
+from pedalpath.design.common import load_toml
+from pedalpath.exceptions import DesignError
+
+__all__ = ["SIMULATION_TABLES", "ValidationSummary", "add_parser", "detect_kind", "run",
+           "validate_file"]
+
+#: Tables that make a robot design a simulation design (:mod:`pedalpath.design.simulate`).
+SIMULATION_TABLES = ("masses", "user", "controller", "simulation")
+
+
+def detect_kind(data: dict[str, Any], name: str = "design") -> str:
+    """``"synth"``, ``"robot"`` or ``"simulate"`` from the top-level keys of a design.
+
+    Raises
+    ------
+    DesignError
+        If the file has the marks of both types, or of neither.
+    """
+    synth = [k for k in ("paths", "adjustment") if k in data]
+    robot = "path" in data
+    if synth and robot:
+        raise DesignError(f"{name}: has both [path] (robot design) and "
+                          f"{' and '.join(repr(k) for k in synth)} (synthesis design); expected "
+                          "one design type per file", field="path")
+    if synth:
+        return "synth"
+    if robot:
+        return "simulate" if any(k in data for k in SIMULATION_TABLES) else "robot"
+    raise DesignError(f"{name}: neither [[paths]] nor [path]; expected a synthesis design "
+                      "([[paths]] tables and adjustment) or a robot design (a [path] table); "
+                      "see 'pedalpath new synth|robot'", field="paths")
+
+
+class ValidationSummary(dict[str, Any]):
+    """What ``validate`` found: ``file``, ``kind``, ``length_unit`` and a few counts."""
+
+    def line(self) -> str:
+        """The one-line verdict."""
+        f, unit = self["file"], self["length_unit"]
+        if self["kind"] == "synth":
+            n = self["paths"]
+            return f"{f}: valid synth design ({n} path{'s' * (n != 1)}, {unit})"
+        what = "robot simulation design" if self["kind"] == "simulate" else "robot design"
+        dev = "device given" if self["device_given"] else "crank arms to be dimensioned"
+        return (f"{f}: valid {what} (path {self['path_name']!r}, {self['path_points']} "
+                f"points, {unit}, {dev})")
+
+
+def validate_file(filename: str | os.PathLike[str]) -> ValidationSummary:
+    """Read ``filename`` with the schema reader of its type; nothing is computed.
+
+    Returns
+    -------
+    ValidationSummary
+        Keys ``file``, ``kind`` (``"synth"``, ``"robot"`` or ``"simulate"``),
+        ``length_unit``, ``title`` and, for synth, ``paths`` (count), ``adjustment``,
+        ``points_per_path``; for robot, ``path_name``, ``path_points``, ``device_given``.
+
+    Raises
+    ------
+    DesignError
+        The first problem found, naming the key.
+    """
+    data = load_toml(filename)
+    name = os.fspath(filename)
+    kind = detect_kind(data, name)
+    base = FsPath(filename).resolve().parent
+    out = ValidationSummary(file=name, kind=kind)
+    if kind == "synth":
+        from pedalpath.design.synth import parse_synth_design
+
+        sd = parse_synth_design(data, base_dir=base, source=name)
+        out.update(length_unit=sd.length_unit, title=sd.title, paths=len(sd.paths),
+                   adjustment=sd.adjustment,
+                   points_per_path=int(sd.paths[0].points.shape[0]))
+        return out
+    if kind == "simulate":
+        from pedalpath.design.simulate import parse_simulation_design
+
+        robot = parse_simulation_design(data, base_dir=base, source=name).robot
+    else:
+        from pedalpath.design.robot import parse_robot_design
+
+        robot = parse_robot_design(data, base_dir=base, source=name)
+    out.update(length_unit=robot.length_unit, title=robot.title,
+               path_name=robot.path.name, path_points=int(robot.path.points.shape[0]),
+               device_given=robot.device is not None)
+    return out
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``validate`` on the dispatcher's sub-parsers."""
+    p = sub.add_parser(
+        "validate", help="check a design file without running it",
+        description="Check a design file (synth, robot or robot simulation, detected from "
+                    "its tables) with its schema reader, computing nothing.")
+    p.add_argument("file", metavar="FILE", help="the TOML design file")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object (file, kind, length_unit, counts)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate ``args.file``: print the verdict, return 0; DesignError on a bad file."""
+    summary = validate_file(args.file)
+    if args.json:
+        sys.stdout.write(json.dumps({"valid": True, **summary}) + "\n")
+    else:
+        sys.stdout.write(summary.line() + "\n")
+    return 0
