@@ -449,3 +449,6 @@ def test_add_parser_registers_the_documented_options() -> None:
     assert (args.file, args.json, args.out, args.no_refine, args.objective, args.gif) == (
         "f.toml", False, None, False, None, False)
     assert args.func is cli.run
+    assert args.export is None
+    args = parser.parse_args(["synth", "f.toml", "--export", "dxf", "--export", "svg,csv"])
+    assert args.export == [["dxf"], ["svg", "csv"]]

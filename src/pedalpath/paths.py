@@ -47,6 +47,9 @@ from scipy.interpolate import CubicSpline, PPoly
 from pedalpath.exceptions import DesignError
 
 __all__ = [
+    "MAX_COORDINATE",
+    "MAX_CSV_BYTES",
+    "MAX_POINTS",
     "FourierPath",
     "Path",
     "bicycle_circle",
@@ -64,6 +67,9 @@ FloatArray = NDArray[np.float64]
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # nodes/weights on [-1, 1]
 _DUP_RTOL = 1e-12  # points closer than this times the path size are duplicates
 _SAMPLES_PER_SEGMENT = 16  # dense sampling for closest()
+MAX_POINTS = 100_000  # points in one path read from a file (design file or CSV)
+MAX_CSV_BYTES = 20_000_000  # a CSV path file larger than this is refused
+MAX_COORDINATE = 1e100  # larger coordinates are refused (their squares would overflow)
 
 
 # --------------------------------------------------------------------------- validation
@@ -127,9 +133,10 @@ def validate_points(points: ArrayLike, *, field: str = "points") -> FloatArray:
     """Check and normalise the points of a closed path.
 
     Rules (each violation raises :class:`DesignError` naming ``field`` and the
-    index): shape (N, 2); finite; an exact closing duplicate (last point equal
-    to the first) is dropped silently, any other pair of consecutive points
-    closer than 1e-12 times the path size is an error; at least 4 distinct
+    index): shape (N, 2); finite, of magnitude at most :data:`MAX_COORDINATE`; an
+    exact closing duplicate (last point equal to the first) is dropped silently,
+    any other pair of consecutive points closer than 1e-12 times the path size is
+    an error; at least 4 distinct
     points; the closed polygon must not intersect itself (the two edge indices
     are given; edge k joins point k to point k+1).
 
@@ -162,6 +169,14 @@ def validate_points(points: ArrayLike, *, field: str = "points") -> FloatArray:
             f"{field}[{i}]: {p[i].tolist()} is not finite; expected finite coordinates",
             field=field,
         )
+    huge = (np.abs(p) > MAX_COORDINATE).any(axis=1)
+    if huge.any():  # squares and spline coefficients would overflow
+        i = int(np.flatnonzero(huge)[0])
+        raise DesignError(
+            f"{field}[{i}]: {p[i].tolist()} is out of range; expected coordinates of "
+            f"magnitude at most {MAX_COORDINATE:g}",
+            field=field,
+        )
     if len(p) >= 2 and np.array_equal(p[0], p[-1]):
         p = p[:-1]  # exact closing duplicate: the path is closed implicitly
     if len(p) < 4:
@@ -169,8 +184,13 @@ def validate_points(points: ArrayLike, *, field: str = "points") -> FloatArray:
             f"{field}: {len(p)} points; expected at least 4 distinct points of a closed path",
             field=field,
         )
-    size = float(np.ptp(p, axis=0).max())
-    step = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
+    # the geometric tests below are scale-free: run them on the points divided by their
+    # largest coordinate, so that neither huge (1e300) nor tiny (1e-300) coordinates
+    # overflow or underflow in the products of the crossing test
+    big = float(np.abs(p).max())
+    q = p / big if big > 0 else p
+    size = float(np.ptp(q, axis=0).max())
+    step = np.hypot(*(np.roll(q, -1, axis=0) - q).T)
     dup = step <= _DUP_RTOL * max(size, 1e-300)
     if dup.any():
         i = int(np.flatnonzero(dup)[0])
@@ -181,7 +201,7 @@ def validate_points(points: ArrayLike, *, field: str = "points") -> FloatArray:
             "expected distinct consecutive points",
             field=field,
         )
-    hit = _segments_intersect(p)
+    hit = _segments_intersect(q)
     if hit is not None:
         i, j = hit
         raise DesignError(
@@ -758,20 +778,44 @@ def path_from_csv(
     Comma, semicolon, tab or whitespace separated; an optional first header line
     (anything that does not parse as two numbers) is skipped; ``#`` starts a
     comment. Coordinates are multiplied by ``scale`` (e.g. 0.01 for cm -> m).
+    The file must be UTF-8 text of at most :data:`MAX_CSV_BYTES` bytes with at
+    most :data:`MAX_POINTS` points.
 
     Raises
     ------
     DesignError
-        File missing or unreadable, a line without exactly two numbers, or the
-        points fail :func:`validate_points` (field = the file name).
+        File missing or unreadable, not UTF-8, too large, a line without exactly
+        two numbers, more than :data:`MAX_POINTS` points, or the points fail
+        :func:`validate_points` (field = the file name).
     """
     fname = os.fspath(filename)
     s = _check_pos("scale", scale)
     try:
-        with open(fname, encoding="utf-8") as fh:
-            lines = fh.read().splitlines()
+        size = os.stat(fname).st_size
+        if os.path.isdir(fname):
+            raise DesignError(f"{fname}: is a directory; expected a CSV file", field=fname)
+        if size > MAX_CSV_BYTES:
+            raise DesignError(
+                f"{fname}: {size} bytes; expected a CSV file of at most {MAX_CSV_BYTES} bytes",
+                field=fname,
+            )
+        with open(fname, "rb") as fh:
+            raw_bytes = fh.read(MAX_CSV_BYTES + 1)
     except OSError as exc:
         raise DesignError(f"{fname}: cannot read ({exc.strerror})", field=fname) from None
+    if len(raw_bytes) > MAX_CSV_BYTES:  # grew while we looked, or a device file
+        raise DesignError(
+            f"{fname}: over {MAX_CSV_BYTES} bytes; expected a smaller CSV file", field=fname
+        )
+    try:
+        text = raw_bytes.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw_bytes[: exc.start].count(b"\n") + 1
+        raise DesignError(
+            f"{fname}: line {line}: not valid UTF-8 text; expected a CSV file of numbers",
+            field=fname,
+        ) from None
+    lines = text.splitlines()
     rows: list[tuple[float, float]] = []
     first = True
     for lineno, raw in enumerate(lines, start=1):
@@ -788,9 +832,16 @@ def path_from_csv(
                 first = False
                 continue  # header line
             raise DesignError(
-                f"{fname}: line {lineno} {raw!r} is not two numbers; expected 'x, y'", field=fname
+                f"{fname}: line {lineno} {raw[:60]!r} is not two numbers; expected 'x, y'",
+                field=fname,
             ) from None
         first = False
+        if len(rows) > MAX_POINTS:
+            raise DesignError(
+                f"{fname}: more than {MAX_POINTS} points (line {lineno}); expected at most "
+                f"{MAX_POINTS}",
+                field=fname,
+            )
     if not rows:
         raise DesignError(f"{fname}: no points; expected lines 'x, y'", field=fname)
     return Path.from_points(np.array(rows) * s, name=name or os.path.basename(fname), field=fname)

@@ -21,9 +21,18 @@ import math
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path as FsPath
 from typing import Any, TextIO
 
+from pedalpath.cli._export import (
+    add_export_argument,
+    export_check,
+    export_check_to,
+    export_names,
+    formats_of,
+)
 from pedalpath.design.robot import RobotDesign, load_robot_design, path_bounds
+from pedalpath.exceptions import DesignError
 from pedalpath.robot.device import Device
 from pedalpath.robot.dimensioning import DeviceDimensions, dimension_device
 from pedalpath.robot.fourier import FourierOrderError, Theta4Fourier, choose_order
@@ -36,7 +45,8 @@ from pedalpath.robot.workspace import (
     torus_reach,
 )
 
-__all__ = ["CheckOutcome", "add_parser", "run", "run_check", "to_json"]
+__all__ = ["CheckOutcome", "add_parser", "check_out_dir", "dumps", "run", "run_check",
+           "to_json"]
 
 
 @dataclass(frozen=True)
@@ -221,7 +231,8 @@ def _print(o: CheckOutcome, out: TextIO) -> None:
     w(f"time: {o.seconds * 1e3:.1f} ms\n")
 
 
-def _write_figures(o: CheckOutcome, folder: str) -> list[str]:
+def _write_figures(o: CheckOutcome, folder: str, text: str, export: tuple[str, ...] = (),
+                   export_stem: str = "design") -> list[str]:
     from pedalpath._output import OutputDir, atomic_open
     from pedalpath.plots import save_figure
     from pedalpath.plots import workspace as W
@@ -241,22 +252,74 @@ def _write_figures(o: CheckOutcome, folder: str) -> list[str]:
         for stem, fig in figs:
             save_figure(fig, stage, stem)
         with atomic_open(out.path("check.json")) as fh:
-            json.dump(to_json(o), fh, indent=2)
+            fh.write(text + "\n")
+        if export:  # --export files, staged with the figures
+            export_check(o, export, out, export_stem)
     return [str(p) for p in out.written]
+
+
+def check_out_dir(out: str | None, option: str = "--out") -> None:
+    """Refuse an output folder that cannot be one, before any work is done.
+
+    Raises
+    ------
+    DesignError
+        ``out`` is empty, is an existing file, or lies under a file.
+    """
+    if out is None:
+        return
+    if not out.strip():
+        raise DesignError(f"{option}: {out!r} is empty; expected a folder name", field=option)
+    p = FsPath(out)
+    if p.exists() and not p.is_dir():
+        raise DesignError(f"{option}: {out} is a file; expected a folder (new or existing)",
+                          field=option)
+    for parent in p.absolute().parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise DesignError(f"{option}: {parent} is a file; expected {out} to lie in a "
+                                  "folder", field=option)
+            break
+
+
+def _strict(v: Any) -> Any:
+    """``v`` with every non-finite float replaced by None (strict JSON has no NaN)."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: _strict(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_strict(x) for x in v]
+    return v
+
+
+def dumps(doc: dict[str, Any]) -> str:
+    """``doc`` as strict JSON (non-finite numbers as null)."""
+    return json.dumps(_strict(doc), indent=2, allow_nan=False)
 
 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``robot check`` (exit 0 valid, 1 invalid)."""
+    check_out_dir(args.out)
+    export = formats_of(getattr(args, "export", None))
+    stem = FsPath(args.file).stem
     design = load_robot_design(args.file)
     o = run_check(design)
-    if args.out:
-        _write_figures(o, args.out)
+    doc = to_json(o)
+    text = dumps(doc)  # before any output: a failure here prints nothing
+    if args.out is not None:
+        _write_figures(o, args.out, text, export, stem)
+    elif export:
+        export_check_to(o, export, None, stem)
     if args.json:
-        sys.stdout.write(json.dumps(to_json(o), indent=2) + "\n")
+        sys.stdout.write(text + "\n")
     else:
         _print(o, sys.stdout)
-        if args.out:
+        if args.out is not None:
             sys.stdout.write(f"figures written to {args.out}\n")
+        if export:
+            sys.stdout.write(f"exported to {args.out or '.'}: "
+                             + ", ".join(export_names("check", export, stem)) + "\n")
     return 0 if o.report.valid else 1
 
 
@@ -270,5 +333,7 @@ def add_parser(robot_subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("file", help="robot design file (TOML)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="DIR", help="write Figs. 6-11 (PNG + SVG) and check.json")
+    add_export_argument(p, "the device at the path's start with the pedal path, and the "
+                           "joint path")
     p.set_defaults(func=run)
     return p

@@ -9,7 +9,10 @@ with the paper's section 6.2 figures beside pedalpath's.
 ``--json`` prints one JSON object (powers in W, torques in N m, speeds in rad/s, path
 errors in mm, cadence in rpm); ``--out DIR`` writes Figs. 12-14 (PNG + SVG), an animated
 GIF of one cycle and ``simulate.json``, staged so that a failed run writes nothing;
-``--cycles N`` overrides ``simulation.cycles``.  Exit status 0: the section 6.2 targets
+``--cycles N`` overrides ``simulation.cycles``; ``--export dxf,svg,csv`` writes the device
+at the end of the run with the desired path (DXF/SVG) and the time series (CSV) into
+``--out DIR`` or the current folder, named after the design file
+(:mod:`pedalpath.cli._export`), staged with the figures.  Exit status 0: the section 6.2 targets
 are met (max path error < 2 mm, P3 <= 0 throughout, actuators at 3-4 at least 1.5x
 smaller than at 1-2 by peak power); 1: a target is missed; 2: a user error (DesignError
 or SimulationError, printed by the dispatcher as one line).
@@ -22,9 +25,13 @@ import json
 import math
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path as FsPath
 from typing import Any, TextIO
 
+from pedalpath._output import OutputDir
+from pedalpath.cli._export import add_export_argument, export_names, formats_of
 from pedalpath.design.simulate import SimulationDesign, load_simulation_design
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.analysis import PAPER_SECTION_6_2, Analysis, analyze
@@ -263,27 +270,41 @@ def _print(o: SimulationOutcome, out: TextIO) -> None:
     w("targets: " + ", ".join(f"{k} {'met' if v else 'MISSED'}" for k, v in tg.items()) + "\n")
 
 
-def _write_outputs(o: SimulationOutcome, folder: str) -> list[str]:
-    from pedalpath._output import OutputDir, atomic_open
+def _write_outputs(o: SimulationOutcome, folder: str | None, export: Sequence[str] = (),
+                   stem: str = "design") -> list[str]:
+    """Figures, ``cycle.gif`` and ``simulate.json`` into ``folder`` (when given) and the
+    ``--export`` files (:func:`pedalpath.cli._export.export_simulation`) into ``folder`` or
+    the current folder, all staged in one OutputDir: a failure writes nothing."""
+    from pedalpath.cli._export import ExportStage, export_simulation
+
+    with ExportStage(folder if folder is not None else ".") as out:
+        if folder is not None:
+            _write_figures(o, out)
+        if export:
+            export_simulation(o, export, out, stem)
+    return [str(p) for p in out.written]
+
+
+def _write_figures(o: SimulationOutcome, out: OutputDir) -> None:
+    from pedalpath._output import atomic_open
     from pedalpath.animate import animate_cycle
     from pedalpath.plots import dynamics as D
     from pedalpath.plots import save_figure
 
-    with OutputDir(folder) as out:
-        stage = out.path("simulate.json").parent
-        save_figure(D.fig12_torques(o.result, o.device, o.reference, o.design.robot.path),
-                    stage, "fig12_torques")
-        save_figure(D.fig13_power(o.result, o.analysis), stage, "fig13_power")
-        save_figure(D.fig14_speed_torque(o.analysis), stage, "fig14_speed_torque")
-        save_figure(D.fig_cadence(o.result), stage, "cadence")
-        animate_cycle(o.result, o.device, o.design.robot.path, out.path("cycle.gif"))
-        with atomic_open(out.path("simulate.json")) as fh:
-            json.dump(to_json(o), fh, indent=2)
-    return [str(p) for p in out.written]
+    stage = out.path("simulate.json").parent
+    save_figure(D.fig12_torques(o.result, o.device, o.reference, o.design.robot.path),
+                stage, "fig12_torques")
+    save_figure(D.fig13_power(o.result, o.analysis), stage, "fig13_power")
+    save_figure(D.fig14_speed_torque(o.analysis), stage, "fig14_speed_torque")
+    save_figure(D.fig_cadence(o.result), stage, "cadence")
+    animate_cycle(o.result, o.device, o.design.robot.path, out.path("cycle.gif"))
+    with atomic_open(out.path("simulate.json")) as fh:
+        json.dump(to_json(o), fh, indent=2)
 
 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``robot simulate`` (exit 0: targets met, 1: a target missed)."""
+    export = formats_of(getattr(args, "export", None))
     design = load_simulation_design(args.file)
     if args.cycles is not None:
         if not (math.isfinite(args.cycles) and 0 < args.cycles <= 10_000):
@@ -298,14 +319,18 @@ def run(args: argparse.Namespace) -> int:
             bar.update(round(100 * f) - bar.n)
 
         o = run_simulation(design, progress)
-    if args.out:
-        _write_outputs(o, args.out)
+    stem = FsPath(args.file).stem
+    if args.out or export:
+        _write_outputs(o, args.out or None, export, stem)
     if args.json:
         sys.stdout.write(json.dumps(to_json(o), indent=2) + "\n")
     else:
         _print(o, sys.stdout)
         if args.out:
             sys.stdout.write(f"figures written to {args.out}\n")
+        if export:
+            sys.stdout.write(f"exported to {args.out or '.'}: "
+                             + ", ".join(export_names("simulate", export, stem)) + "\n")
     return 0 if all(o.targets.values()) else 1
 
 
@@ -321,5 +346,7 @@ def add_parser(robot_subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR",
                    help="write Figs. 12-14 (PNG + SVG), cycle.gif and simulate.json")
     p.add_argument("--cycles", type=float, metavar="N", help="override simulation.cycles")
+    add_export_argument(p, "the device at the end of the run with the desired path, and "
+                           "the time series")
     p.set_defaults(func=run)
     return p

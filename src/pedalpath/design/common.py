@@ -7,8 +7,10 @@ and what was expected.  Unknown keys are errors, never silently ignored.
 
 from __future__ import annotations
 
+import inspect
 import math
 import os
+import re
 import tomllib
 from collections.abc import Iterable
 from pathlib import Path as FsPath
@@ -18,10 +20,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pedalpath.exceptions import DesignError
+from pedalpath.paths import MAX_POINTS
+
+__all__ = ["MAX_FILE_BYTES", "MAX_LENGTH_M", "MAX_POINTS", "SHAPES", "Table", "load_toml",
+           "parse_path"]
 
 _REQUIRED: Any = object()
 MAX_FILE_BYTES = 20_000_000  # a design file larger than this is refused
-MAX_POINTS = 100_000  # points in one path
+#: Files larger than this are pre-scanned for over-long point lists before TOML parsing.
+PRESCAN_BYTES = 1_000_000
+#: Largest path coordinate or shape size a design file may give [m] (a typo guard).
+MAX_LENGTH_M = 1000.0
+_KEY_OR_HEADER = re.compile(
+    rb"^[ \t]*(?:(\[\[?)[ \t]*([A-Za-z0-9_\-.\"' ]+?)[ \t]*\]\]?[ \t]*(?:#[^\n]*)?$"
+    rb"|([A-Za-z0-9_\-.\"' ]+?)[ \t]*=)",
+    re.MULTILINE)
 
 
 def load_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -35,15 +48,53 @@ def load_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
     if size > MAX_FILE_BYTES:
         raise DesignError(f"{p}: {size} bytes; expected a design file under {MAX_FILE_BYTES} bytes")
     raw = p.read_bytes()
+    if len(raw) > MAX_FILE_BYTES:  # grew since stat, or a device file
+        raise DesignError(f"{p}: over {MAX_FILE_BYTES} bytes; expected a smaller design file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise DesignError(f"{p}: line {line}: not valid UTF-8 text; expected a TOML file") from None
+    if len(raw) > PRESCAN_BYTES:
+        _prescan(raw)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise DesignError(f"{p}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise DesignError(f"{p}: not valid TOML: arrays or tables nested too deeply; expected "
+                          "a design file") from None
+
+
+def _prescan(raw: bytes) -> None:
+    """Refuse a key holding far more than MAX_POINTS pairs before the (slow) TOML parse.
+
+    A cheap guard for huge files: the ``[`` between one key (or table header) and the next
+    are counted; a list of N pairs has N + 1 of them.  Only a count above the limit raises,
+    naming the key as the strict reader would (``path.points``, ``paths[1].points``).
+    """
+    seen: dict[str, int] = {}
+    table, key, start = "", "", 0
+
+    def check(end: int) -> None:
+        n = raw.count(b"[", start, end) - 1
+        if key and n > MAX_POINTS:
+            k = f"{table}.{key}" if table else key
+            raise DesignError(f"{k}: more than {MAX_POINTS} points; expected at most "
+                              f"{MAX_POINTS}", field=k)
+
+    for m in _KEY_OR_HEADER.finditer(raw):
+        check(m.start())
+        start = m.end()
+        if m.group(1):  # a table header, [name] or [[name]]
+            name = m.group(2).decode("utf-8", "replace").replace(" ", "").replace('"', "")
+            if m.group(1) == b"[[":
+                seen[name] = seen.get(name, -1) + 1
+                name = f"{name}[{seen[name]}]"
+            table, key = name, ""
+        else:
+            key = m.group(3).decode("utf-8", "replace").strip().strip("\"'")
+    check(len(raw))
 
 
 def _type_name(v: object) -> str:
@@ -268,13 +319,32 @@ def parse_path(
     if allow_resample:
         resample = table.get_int("resample", resample_default, min=4, max=MAX_POINTS)
     kind = given[0]
+
+    def too_big(key: str, values: Any, where: str = "") -> None:
+        v = np.abs(np.asarray(values, dtype=float)) * scale
+        if v.size and float(v.max()) > MAX_LENGTH_M:
+            raise DesignError(
+                f"{table.key(key)}{where}: {float(v.max()) / scale:g} is out of range; expected "
+                f"lengths and coordinates of magnitude at most {MAX_LENGTH_M / scale:g} "
+                f"({MAX_LENGTH_M:g} m)", field=table.key(key))
+
     if kind == "points":
-        pts = table.get_points("points") * scale
-        path = P.Path.from_points(pts, name=name, field=table.key("points"))
+        pts = table.get_points("points")
+        rows = np.flatnonzero(np.abs(pts).max(axis=1) * scale > MAX_LENGTH_M)
+        if rows.size:
+            too_big("points", pts[rows[0]], f"[{int(rows[0])}]")
+        path = P.Path.from_points(pts * scale, name=name, field=table.key("points"))
     elif kind == "csv":
         fname = table.get_str("csv")
+        if not fname.strip():
+            raise DesignError(f"{table.key('csv')}: {fname!r} is empty; expected the name of a "
+                              "CSV file (x, y per line)", field=table.key("csv"))
         full = FsPath(base_dir) / fname
-        path = P.path_from_csv(full, scale=scale, name=name or FsPath(fname).stem)
+        try:
+            path = P.path_from_csv(full, scale=scale, name=name or FsPath(fname).stem)
+        except DesignError as exc:
+            raise DesignError(f"{table.key('csv')}: {exc}", field=table.key("csv")) from None
+        too_big("csv", path.points / scale, f" ({fname})")
     else:
         shape = table.get_str("shape", choices=SHAPES)
         kwargs: dict[str, Any] = {}
@@ -283,9 +353,11 @@ def parse_path(
                 continue
             if kind_ == "pair":
                 a, b = table.get_pair(key)
+                too_big(key, (a, b))
                 kwargs[key] = (a * scale, b * scale)
             elif kind_ == "length":
                 kwargs[key] = table.get_float(key) * scale
+                too_big(key, kwargs[key] / scale)
             elif kind_ == "angle":
                 kwargs["tilt"] = math.radians(table.get_float(key, min=-360.0, max=360.0))
             elif kind_ == "int":
@@ -293,6 +365,10 @@ def parse_path(
             else:
                 kwargs[key] = table.get_float(key)
         func = getattr(P, shape)
+        for pname, par in inspect.signature(func).parameters.items():
+            if par.default is inspect.Parameter.empty and not table.has(pname):
+                raise DesignError(f"{table.key(pname)}: missing; this key is required for "
+                                  f"shape {shape!r}", field=table.key(pname))
         try:
             path = func(name=name or shape, **kwargs)
         except DesignError as exc:

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 from pathlib import Path as FsPath
 from typing import Any
 
-from pedalpath.design.common import Table, load_toml, parse_path
+from pedalpath.design.common import MAX_LENGTH_M, Table, load_toml, parse_path
 from pedalpath.exceptions import DesignError
 from pedalpath.paths import Path
 from pedalpath.robot.device import CrankArm, Device, Differential, Pantograph
@@ -123,6 +123,15 @@ class RobotDesign:
     source: str = ""
 
 
+def _lmax(scale: float) -> float:
+    """The largest length a file may give, in its unit (MAX_LENGTH_M, a typo guard)."""
+    return MAX_LENGTH_M / scale
+
+
+def _unit(scale: float) -> str:
+    return next((u for u, f in LENGTH_UNITS.items() if f == scale), "")
+
+
 def path_bounds(path: Path) -> tuple[float, float, float, float]:
     """(xmin, xmax, zmin, zmax) of a path [m] (``Path.bounds``, property or method)."""
     b = path.bounds
@@ -142,15 +151,18 @@ def _pantograph(t: Table | None, scale: float, dim: Table | None) -> Pantograph:
         ratio = 1.0
         if dim is not None:
             a = dim.get_float("pantograph_link_length", a / scale, min=0.0, min_inclusive=False,
-                              unit="") * scale
+                              max=_lmax(scale), unit=_unit(scale)) * scale
             ratio = dim.get_float("pantograph_ratio", 1.0, min=0.0, min_inclusive=False)
         return Pantograph(a, ratio)
-    a = t.get_float("link_length", min=0.0, min_inclusive=False) * scale
-    smax = t.get_float("max_separation", None, min=0.0, min_inclusive=False)
+    a = t.get_float("link_length", min=0.0, min_inclusive=False, max=_lmax(scale),
+                    unit=_unit(scale)) * scale
+    smax = t.get_float("max_separation", None, min=0.0, min_inclusive=False, max=_lmax(scale),
+                       unit=_unit(scale))
     pg = Pantograph(
         link_length=a,
         ratio=t.get_float("ratio", 1.0, min=0.0, min_inclusive=False),
-        min_separation=t.get_float("min_separation", 0.0, min=0.0) * scale,
+        min_separation=t.get_float("min_separation", 0.0, min=0.0, max=_lmax(scale),
+                                   unit=_unit(scale)) * scale,
         max_separation=None if smax is None else smax * scale,
         link_mass=t.get_float("link_mass", 0.0, min=0.0, unit="kg"),
         link_inertia=t.get_float("link_inertia", 0.0, min=0.0, unit="kg m^2"),
@@ -163,12 +175,18 @@ def _pantograph(t: Table | None, scale: float, dim: Table | None) -> Pantograph:
 
 def _crank(t: Table, scale: float) -> CrankArm:
     px, pz = t.get_pair("pivot")
+    if max(abs(px), abs(pz)) > _lmax(scale):
+        raise DesignError(f"{t.key('pivot')}: [{px:g}, {pz:g}] {_unit(scale)} is out of range; "
+                          f"expected coordinates of magnitude at most {_lmax(scale):g} "
+                          f"{_unit(scale)}", field=t.key("pivot"))
     side = t.get_int("side", 1)
     if side not in (1, -1):
         raise DesignError(f"{t.key('side')}: {side}; expected 1 or -1", field=t.key("side"))
     c = CrankArm(
-        radius=t.get_float("radius", min=0.0, min_inclusive=False) * scale,
-        rod_length=t.get_float("rod_length", min=0.0, min_inclusive=False) * scale,
+        radius=t.get_float("radius", min=0.0, min_inclusive=False, max=_lmax(scale),
+                           unit=_unit(scale)) * scale,
+        rod_length=t.get_float("rod_length", min=0.0, min_inclusive=False, max=_lmax(scale),
+                               unit=_unit(scale)) * scale,
         pivot=(px * scale, pz * scale),
         side=side,
         crank_mass=t.get_float("crank_mass", 0.0, min=0.0, unit="kg"),
@@ -210,7 +228,8 @@ def _bounds(t: Table | None, scale: float) -> DimensioningBounds:
         common_axis=t.get_bool("common_axis", b.common_axis),
         sides=(int(sides_raw[0]), int(sides_raw[1])),
         max_length=t.get_float("max_length", b.max_length / scale, min=0.0,
-                               min_inclusive=False) * scale,
+                               min_inclusive=False, max=_lmax(scale),
+                               unit=_unit(scale)) * scale,
     )
     return out
 
@@ -226,13 +245,15 @@ def _check(t: Table | None, scale: float) -> CheckSettings:
     out = CheckSettings(
         samples=t.get_int("samples", c.samples, min=64, max=100_000),
         contact_tol=t.get_float("contact_tol", c.contact_tol / scale, min=0.0,
-                                min_inclusive=False) * scale,
+                                min_inclusive=False, max=_lmax(scale),
+                                unit=_unit(scale)) * scale,
         min_contact_separation=math.radians(t.get_float(
             "min_contact_separation_deg", math.degrees(c.min_contact_separation), min=0.0,
             max=90.0, min_inclusive=False)),
         direction=direction,
         fourier_tol=t.get_float("fourier_tol", c.fourier_tol / scale, min=0.0,
-                                min_inclusive=False) * scale,
+                                min_inclusive=False, max=_lmax(scale),
+                                unit=_unit(scale)) * scale,
         fourier_max_order=t.get_int("fourier_max_order", c.fourier_max_order, min=0, max=60),
     )
     t.finish()
@@ -256,7 +277,8 @@ def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
 
     device: Device | None = None
     if dev_t is not None:
-        rail_z = dev_t.get_float("rail_z", 0.0) * scale
+        rail_z = dev_t.get_float("rail_z", 0.0, min=-_lmax(scale), max=_lmax(scale),
+                                 unit=_unit(scale)) * scale
         pg = _pantograph(dev_t.get_table("pantograph"), scale, None)
         c1t, c2t = dev_t.get_table("crank1"), dev_t.get_table("crank2")
         diff = _differential(dev_t.get_table("differential"))
@@ -274,7 +296,8 @@ def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
     else:
         rail_z = 0.0
         if dim_t is not None:
-            rail_z = dim_t.get_float("rail_z", 0.0) * scale
+            rail_z = dim_t.get_float("rail_z", 0.0, min=-_lmax(scale), max=_lmax(scale),
+                                     unit=_unit(scale)) * scale
         pg = _pantograph(None, scale, dim_t)
         pg.validate("dimensioning.pantograph")
         diff = Differential()
