@@ -31,7 +31,7 @@ class _Parser(argparse.ArgumentParser):
 
 #: Top-level sub-command modules and ``robot`` sub-command modules, in help order.
 COMMANDS: tuple[str, ...] = ("demo", "synth", "new", "validate")
-ROBOT_COMMANDS: tuple[str, ...] = ("robot_check", "robot_simulate")
+ROBOT_COMMANDS: tuple[str, ...] = ("robot_check", "robot_simulate", "robot_faults")
 
 
 def build_parser() -> argparse.ArgumentParser:

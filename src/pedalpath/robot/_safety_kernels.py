@@ -1,0 +1,154 @@
+"""Numba kernels for the fault simulations: RK4 steps with brakes and energy books.
+
+The equations of motion are those of :mod:`pedalpath.robot.dynamics` (reused through the
+compiled :func:`pedalpath.robot._dyn_kernels.accel`, ``crank``, ``pedal_jac`` and
+``series``); this module adds, inside every RK4 stage, the holding brakes on 3 and 4, the
+damper setting, a user-force gain, and the *energy books*: the powers of the user, the
+damper, the actuators on 3 and 4 and the two brakes are integrated with the same RK4
+weights as the state (an augmented state), so that ``E(t) - E(0)`` equals the sum of the
+books to the integration accuracy.
+
+Packed command vector ``cmd`` (float64, held constant over a call, zero-order hold):
+
+``[tau3, tau4, b3, user_gain, k3, c3, T3, anchor3, on3, k4, c4, T4, anchor4, on4, P3, P4]``
+
+``P3``, ``P4`` [W] are the drives' power limits, applied continuously (at every stage, as
+a drive's current loop does): ``|tau_i| <= P_i / |w_i|`` (0: no limit).
+
+A holding brake is an elasto-plastic clamp: ``tau = -clip(k (th - anchor) + c w, -T, T)``;
+after each step the anchor slides so that the spring part never exceeds ``T`` (slip).
+
+Books ``books`` (6,): ``[W_user, W_damper, W_act3, W_act4, W_brake3, W_brake4]`` [J].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from pedalpath.robot._dyn_kernels import accel, pedal_jac, series
+
+OK, NAN, NO_CLOSURE = 0, 1, 2
+N_CMD = 16
+
+
+@njit(cache=True)
+def _clamp(k, c, T, e, w):  # type: ignore[no-untyped-def]
+    v = -(k * e + c * w)
+    if v > T:
+        return T
+    if v < -T:
+        return -T
+    return v
+
+
+@njit(cache=True)
+def _plim(tau, w, P):  # type: ignore[no-untyped-def]
+    if P > 0.0 and abs(tau * w) > P:
+        return math.copysign(P / abs(w), tau)
+    return tau
+
+
+@njit(cache=True)
+def stage(p, ref, usr, t1, t2, w1, w2, cmd, pw):  # type: ignore[no-untyped-def]
+    """Accelerations (a1, a2, separation) at one state; ``pw`` (6,) receives the powers."""
+    th3 = 0.5 * (t1 + t2)  # DeJong 2011, eq. (1)
+    th4 = 0.5 * (t1 - t2)
+    w3 = 0.5 * (w1 + w2)
+    w4 = 0.5 * (w1 - w2)
+    _f, _fp, fx, fz = series(ref, usr, th3)
+    g = cmd[3]
+    fx *= g
+    fz *= g
+    j11, j12, j21, j22 = pedal_jac(p, t1, t2)
+    tb3 = 0.0
+    tb4 = 0.0
+    if cmd[8] != 0.0:
+        tb3 = _clamp(cmd[4], cmd[5], cmd[6], th3 - cmd[7], w3)
+    if cmd[13] != 0.0:
+        tb4 = _clamp(cmd[9], cmd[10], cmd[11], th4 - cmd[12], w4)
+    a3 = _plim(cmd[0], w3, cmd[14])
+    a4 = _plim(cmd[1], w4, cmd[15])
+    tau3 = a3 - cmd[2] * w3 + tb3
+    tau4 = a4 + tb4
+    q1 = 0.5 * (tau3 + tau4) + j11 * fx + j21 * fz  # DeJong eq. (2) inverted; J_p^T F
+    q2 = 0.5 * (tau3 - tau4) + j12 * fx + j22 * fz
+    pw[0] = fx * (j11 * w1 + j12 * w2) + fz * (j21 * w1 + j22 * w2)  # user F . v
+    pw[1] = -cmd[2] * w3 * w3  # damper
+    pw[2] = a3 * w3  # actuator 3, DeJong eq. (6)
+    pw[3] = a4 * w4  # actuator 4, DeJong eq. (6)
+    pw[4] = tb3 * w3
+    pw[5] = tb4 * w4
+    return accel(p, t1, t2, w1, w2, q1, q2)
+
+
+@njit(cache=True)
+def run_steps(p, ref, usr, x, dt, n, cmd, books, states, powers):  # type: ignore[no-untyped-def]
+    """``n`` classical RK4 steps of ``dt`` [s] from ``x`` (4,) with the command held.
+
+    ``x`` and ``books`` are updated in place; ``states[k]`` receives the state after step
+    ``k`` and ``powers[k]`` the stage-weighted powers of step ``k``; the brake anchors in
+    ``cmd`` slide in place.  Returns (status, steps done).
+    """
+    pa = np.empty(6)
+    pb = np.empty(6)
+    pc = np.empty(6)
+    pd = np.empty(6)
+    for k in range(n):
+        t1 = x[0]
+        t2 = x[1]
+        w1 = x[2]
+        w2 = x[3]
+        ka1, ka2, sa = stage(p, ref, usr, t1, t2, w1, w2, cmd, pa)
+        h = 0.5 * dt
+        kb1, kb2, sb = stage(p, ref, usr, t1 + h * w1, t2 + h * w2, w1 + h * ka1,
+                             w2 + h * ka2, cmd, pb)
+        kc1, kc2, sc = stage(p, ref, usr, t1 + h * (w1 + h * ka1),
+                                   t2 + h * (w2 + h * ka2), w1 + h * kb1, w2 + h * kb2,
+                                   cmd, pc)
+        kd1, kd2, sd = stage(p, ref, usr, t1 + dt * (w1 + h * kb1),
+                                   t2 + dt * (w2 + h * kb2), w1 + dt * kc1, w2 + dt * kc2,
+                                   cmd, pd)
+        nt1 = t1 + dt / 6.0 * (w1 + 2.0 * (w1 + h * ka1) + 2.0 * (w1 + h * kb1)
+                               + (w1 + dt * kc1))
+        nt2 = t2 + dt / 6.0 * (w2 + 2.0 * (w2 + h * ka2) + 2.0 * (w2 + h * kb2)
+                               + (w2 + dt * kc2))
+        nw1 = w1 + dt / 6.0 * (ka1 + 2.0 * kb1 + 2.0 * kc1 + kd1)
+        nw2 = w2 + dt / 6.0 * (ka2 + 2.0 * kb2 + 2.0 * kc2 + kd2)
+        if not (math.isfinite(nt1) and math.isfinite(nt2) and math.isfinite(nw1)
+                and math.isfinite(nw2)):
+            smax = max(abs(sa), abs(sb), abs(sc), abs(sd))
+            if not smax < 2.0 * p[21]:
+                return NO_CLOSURE, k
+            return NAN, k
+        for i in range(6):
+            e = dt / 6.0 * (pa[i] + 2.0 * pb[i] + 2.0 * pc[i] + pd[i])  # same RK4 weights
+            books[i] += e
+            powers[k, i] = e / dt
+        x[0] = nt1
+        x[1] = nt2
+        x[2] = nw1
+        x[3] = nw2
+        states[k, 0] = nt1
+        states[k, 1] = nt2
+        states[k, 2] = nw1
+        states[k, 3] = nw2
+        # elasto-plastic brakes: the anchor slides when the spring part exceeds T
+        if cmd[8] != 0.0:
+            e3 = 0.5 * (nt1 + nt2) - cmd[7]
+            lim = cmd[6] / cmd[4]
+            if e3 > lim:
+                cmd[7] = 0.5 * (nt1 + nt2) - lim
+            elif e3 < -lim:
+                cmd[7] = 0.5 * (nt1 + nt2) + lim
+        if cmd[13] != 0.0:
+            e4 = 0.5 * (nt1 - nt2) - cmd[12]
+            lim = cmd[11] / cmd[9]
+            if e4 > lim:
+                cmd[12] = 0.5 * (nt1 - nt2) - lim
+            elif e4 < -lim:
+                cmd[12] = 0.5 * (nt1 - nt2) + lim
+    return OK, n
+

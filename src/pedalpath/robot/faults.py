@@ -1,0 +1,809 @@
+r"""Fault scenarios of the cyclic robot, simulated with the safety supervisor in the loop.
+
+The plant is the model of :mod:`pedalpath.robot.dynamics` (``M(q) q'' + h = Q`` in
+``q = (theta1, theta2)``; DeJong, Colgate & Peshkin 2011, sec. 6.1) integrated by RK4 in
+:mod:`pedalpath.robot._safety_kernels`, with the path controller of DeJong eq. (5)
+(:func:`pedalpath.robot._dyn_kernels.control`, the same law as
+:mod:`pedalpath.robot.control`) sampled at ``control_rate`` from encoder readings
+(quantized, optionally noisy, with backward-difference rates and dead reckoning through a
+dropout) and held between samples.  At every sample the supervisor of
+:mod:`pedalpath.robot.safety` sees the measurements and decides the torques, the damper
+setting and the holding brakes.
+
+Energy books (sec. 3.6, 6.3: the user's net energy flows into the device): the power of
+the user, the damper, the actuators on 3 and 4 and the holding brakes are integrated with
+the same RK4 stages as the state, so that
+
+.. math:: W_\text{user} + W_\text{act,3} + W_\text{act,4} + W_\text{damper} + W_\text{brakes}
+          = \Delta (T + V)
+
+holds to integration accuracy (``W_damper, W_brakes <= 0``: heat).  A run whose books
+drift, whose state turns NaN or blows up, or whose A-frame cannot close stops with
+:class:`~pedalpath.exceptions.SimulationError` and a diagnosis.
+
+References
+----------
+.. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A Cyclic Robot for Lower Limb
+   Exercise", J. Mech. Des. 133(8), 081004 (2011), doi:10.1115/1.4004648, sec. 3.9, 5.5, 6.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pedalpath.exceptions import DesignError, SimulationError
+from pedalpath.robot import _dyn_kernels as DK
+from pedalpath.robot import _safety_kernels as SK
+from pedalpath.robot import dynamics as dyn
+from pedalpath.robot.control import PathController, Theta4Reference
+from pedalpath.robot.device import Device
+from pedalpath.robot.safety import (
+    Layer,
+    Mode,
+    Reading,
+    SafetyLimits,
+    initial_state,
+    supervise,
+)
+from pedalpath.robot.simulate import commanded_path_error, polyline_distance
+from pedalpath.robot.user import UserForce
+
+FloatArray = NDArray[np.float64]
+TWO_PI = 2.0 * math.pi
+BOOKS = ("user", "damper", "actuator3", "actuator4", "brake3", "brake4")
+MODE_CODE = {Mode.RUN: 0, Mode.BRAKING: 1, Mode.HOLD: 2, Mode.UNPOWERED: 3}
+#: Clamp stiffness [N m/rad] of the holding brakes (an engaged spring-applied brake).
+BRAKE_STIFFNESS = 1.0e5
+
+
+@dataclass(frozen=True)
+class FaultBounds:
+    """Pass criteria of the fault scenarios (SI).
+
+    Parameters
+    ----------
+    path_error : float
+        Largest pedal distance from the desired path while powered [m].
+    unpowered_path_error : float
+        Largest pedal distance from the desired path after power is cut [m] (the phase
+        is then held by its brake, so the pedal follows a constant-phase loop).
+    standstill_time : float
+        Longest time from a stop trigger to standstill [s].
+    standstill_speed : float
+        |theta3'| below which the flywheel counts as stopped [rad/s].
+    balance : float
+        Largest relative residual of the energy books [-].
+    """
+
+    path_error: float = 0.010
+    unpowered_path_error: float = 0.05
+    standstill_time: float = 4.0
+    standstill_speed: float = 0.05
+    balance: float = 1e-6
+
+
+@dataclass(frozen=True)
+class FaultCase:
+    """A device ready for fault simulation (all SI).
+
+    Attributes
+    ----------
+    device : Device
+    reference : Theta4Reference
+        Commanded path ``theta4 = f(theta3)`` [rad].
+    users : dict[str, UserForce]
+        Pedal forces by name: "nominal", "double", "static" (standing, not pushing),
+        "none" (left the pedal), "reverse" (pedalling backwards).
+    controller : PathController
+    limits : SafetyLimits
+    bounds : FaultBounds
+    desired_path : object or None
+        Desired pedal path (``evaluate(u)``, period 1) for the path error [m].
+    direction : int
+    initial_cadence : float
+        [rad/s].
+    rate : float
+        RK4 steps per second [Hz] (a multiple of every control rate used).
+    gravity : float
+        [m/s^2].
+    feedforward : bool
+        Add the pedal load cell's force, mapped by ``J^T`` and projected on the path
+        normal with the opposite sign, to the PD torque of DeJong eq. (5) (pedalpath's
+        addition; the USER_LEFT layer needs the load cell anyway).
+    gain_rate : float
+        Control rate [Hz] the gains K, B are tuned for; at a lower rate ``r`` they are
+        scaled by ``(r/gain_rate)^2`` and ``r/gain_rate`` (same ``omega_n T_s``).
+    theta3_start : float
+        Initial theta3 [rad] (e.g. ``JointPath.theta3[0]``).
+    """
+
+    device: Device
+    reference: Theta4Reference
+    users: dict[str, UserForce]
+    controller: PathController
+    limits: SafetyLimits
+    bounds: FaultBounds = field(default_factory=FaultBounds)
+    desired_path: Any = None
+    direction: int = 1
+    initial_cadence: float = 9.42
+    rate: float = 2000.0
+    gravity: float = dyn.GRAVITY
+    feedforward: bool = True
+    gain_rate: float = 1000.0
+    theta3_start: float = 0.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One fault scenario: events, sensing and the criteria it must meet.
+
+    Attributes
+    ----------
+    name, description : str
+    duration : float
+        Simulated time [s].
+    user_events : tuple of (float, str)
+        ``(time [s], user name)`` switches of the pedal force (``FaultCase.users``).
+    estop_time, power_loss_time : float or None
+        When the stop button is pressed / the phase motor loses power [s].
+    dropout : (float, float) or None
+        Encoder dropout ``(start, length)`` [s].
+    control_rate : float
+        Controller and supervisor sample rate [Hz].
+    encoder_counts : int or None
+        Counts per revolution of the theta1/theta2 encoders (None: exact).
+    encoder_noise : float
+        Standard deviation of the angle noise before quantization [rad].
+    limits : SafetyLimits or None
+        Replaces the case's limits (e.g. a lower torque rating).
+    expect_trip : tuple of Layer
+        One of these layers must trip (empty: no stop may trip).
+    must_stop : bool
+        The run must end at standstill within ``FaultBounds.standstill_time``.
+    """
+
+    name: str
+    description: str
+    duration: float
+    user_events: tuple[tuple[float, str], ...] = ()
+    estop_time: float | None = None
+    power_loss_time: float | None = None
+    dropout: tuple[float, float] | None = None
+    control_rate: float = 1000.0
+    encoder_counts: int | None = None
+    encoder_noise: float = 0.0
+    limits: SafetyLimits | None = None
+    expect_trip: tuple[Layer, ...] = ()
+    must_stop: bool = False
+
+
+@dataclass(frozen=True)
+class FaultRun:
+    """Time series of one supervised run, sampled at the control rate (SI).
+
+    Attributes
+    ----------
+    t : (n,) [s]
+    q, qd : (n, 2)
+        theta1, theta2 [rad] and rates [rad/s].
+    theta34, omega34 : (n, 2)
+        DeJong eq. (1) [rad], [rad/s].
+    pedal : (n, 2) [m]
+    pedal_speed : (n,) [m/s]
+    path_error : (n,)
+        Pedal distance from the desired path (commanded path if none) [m].
+    tau34 : (n, 2)
+        Actuator torques on 3 and 4 in force after each sample (controller part) [N m].
+    power34 : (n, 2)
+        Their mean powers ``tau theta'`` over each sample period [W] (DeJong eq. (6)),
+        after the drives' continuous power limit.
+    damping : (n,)
+        Damper setting [N m s].
+    mode : (n,) int
+        0 run, 1 braking, 2 hold, 3 unpowered.
+    powered : (n,) bool
+        The path controller was in charge (power on, mode run or braking).
+    flywheel_energy : (n,)
+        ``I3 theta3'^2 / 2`` [J].
+    energy : (n,)
+        ``T + V`` of the whole device [J].
+    books : (n, 6)
+        Cumulative works of :data:`BOOKS` [J].
+    balance_residual : float
+        ``max |Delta E - sum books|`` over the run, relative [-].
+    trips : tuple of (Layer, float)
+        Latched layers and when they tripped [s].
+    saturations : int
+        Samples at which a command was clipped to a rating.
+    """
+
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    theta34: FloatArray
+    omega34: FloatArray
+    pedal: FloatArray
+    pedal_speed: FloatArray
+    path_error: FloatArray
+    tau34: FloatArray
+    power34: FloatArray
+    damping: FloatArray
+    mode: NDArray[np.int_]
+    powered: NDArray[np.bool_]
+    flywheel_energy: FloatArray
+    energy: FloatArray
+    books: FloatArray
+    balance_residual: float
+    trips: tuple[tuple[Layer, float], ...]
+    saturations: int
+
+    @property
+    def stop_time(self) -> float:
+        """First stop trigger [s] (NaN if none)."""
+        return min((t for _l, t in self.trips), default=math.nan)
+
+    def time_to_standstill(self, speed: float) -> float:
+        """Time from the first stop trigger until |theta3'| stays below ``speed`` [s]."""
+        t0 = self.stop_time
+        if math.isnan(t0):
+            return math.nan
+        moving = np.flatnonzero(np.abs(self.omega34[:, 0]) >= speed)
+        if moving.size and moving[-1] == self.t.size - 1:
+            return math.inf
+        t_stop = self.t[moving[-1] + 1] if moving.size else self.t[0]
+        return max(0.0, float(t_stop - t0))
+
+
+@dataclass(frozen=True)
+class Check:
+    """One criterion: ``value`` against ``bound`` (``passed``)."""
+
+    name: str
+    value: float
+    bound: float
+    passed: bool
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """A scenario, its run and its verdict.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    run : FaultRun
+    checks : tuple of Check
+    passed : bool
+    max_path_error, max_unpowered_path_error : float
+        [m], while powered / after power was cut (NaN if never).
+    max_pedal_speed : float
+        [m/s].
+    peak_torque4, peak_power4 : float
+        Actuator 4 [N m], [W].
+    time_to_standstill : float
+        [s] (NaN: no stop; inf: did not stop).
+    """
+
+    scenario: Scenario
+    run: FaultRun
+    checks: tuple[Check, ...]
+    passed: bool
+    max_path_error: float
+    max_unpowered_path_error: float
+    max_pedal_speed: float
+    peak_torque4: float
+    peak_power4: float
+    time_to_standstill: float
+
+
+def _measure(theta: float, quant: float, noise: float, rng: np.random.Generator) -> float:
+    if noise > 0.0:
+        theta += float(rng.normal(0.0, noise))
+    return float(DK._quantize(theta, quant))
+
+
+def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float | None = None,
+                     rng: np.random.Generator | None = None,
+                     initial_state_override: FloatArray | None = None) -> FaultRun:
+    """Simulate ``scenario`` on ``case`` with the supervisor in the loop.
+
+    Parameters
+    ----------
+    case : FaultCase
+    scenario : Scenario
+    theta3_start : float, optional
+        Initial theta3 [rad] (default ``case.theta3_start``); theta4 starts on the
+        commanded path at ``initial_cadence``.
+    rng : numpy.random.Generator, optional
+        Source of encoder noise (default: seeded ``default_rng(0)``).
+    initial_state_override : array (4,), optional
+        Start from ``(theta1, theta2, theta1', theta2')`` instead [rad, rad/s].
+
+    Raises
+    ------
+    SimulationError
+        NaN, blow-up, an A-frame that cannot close, or energy books that do not balance.
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    theta3_start = case.theta3_start if theta3_start is None else theta3_start
+    lim = scenario.limits or case.limits
+    dev = case.device.validate()
+    sub = int(round(case.rate / scenario.control_rate))
+    if sub < 1 or abs(sub * scenario.control_rate - case.rate) > 1e-6 * case.rate:
+        raise DesignError(f"scenario.control_rate: {scenario.control_rate:g} Hz; expected a "
+                          f"divisor of the integration rate {case.rate:g} Hz",
+                          field="scenario.control_rate")
+    for _t, name in scenario.user_events:
+        if name not in case.users:
+            raise DesignError(f"scenario.user_events: {name!r}; expected one of "
+                              + ", ".join(repr(k) for k in case.users), field="user_events")
+    dt = 1.0 / case.rate
+    ts = sub * dt
+    n = max(1, int(round(scenario.duration / ts)))
+    p = dyn.pack_device(dev, case.gravity)
+    ref = case.reference.packed()
+    zero_ref = np.zeros((2, 1))
+    zero_usr = np.zeros((4, 1))
+    gs = min(1.0, scenario.control_rate / case.gain_rate)
+    ctl = np.array([case.controller.projection.code, case.controller.stiffness * gs * gs,
+                    case.controller.damping * gs, 1.0,
+                    1.0 if case.controller.enabled else 0.0, 0.0])
+    ff_on = case.feedforward and case.controller.enabled
+    b_nom = dev.differential.damping
+    if initial_state_override is not None:
+        x = np.array(initial_state_override, dtype=float).reshape(4)
+    else:
+        w3 = case.direction * case.initial_cadence
+        f0 = float(case.reference.evaluate(theta3_start))
+        w4 = float(case.reference.derivative(theta3_start, 1)) * w3
+        x = np.array([theta3_start + f0, theta3_start - f0, w3 + w4, w3 - w4])  # eq. (1)
+    if not np.all(np.isfinite(x)) or not np.isfinite(dyn.pedal_xz(p, x[:2])[1]):
+        raise SimulationError(_diagnose(SK.NO_CLOSURE, 0.0, x, p, case.reference)
+                              + " (initial state)")
+    quant = 0.0 if scenario.encoder_counts is None else TWO_PI / scenario.encoder_counts
+    events = sorted(scenario.user_events)
+    usr = np.ascontiguousarray(case.users["nominal"].coefficients, dtype=float)
+    m44 = float(np.min(np.linalg.eigvalsh(dyn.mass_matrix(p, x[:2]))))
+    c4 = 2.0 * math.sqrt(BRAKE_STIFFNESS * max(m44, 1e-3))
+    c3 = 2.0 * math.sqrt(BRAKE_STIFFNESS * max(dev.differential.flywheel_inertia, 1e-3))
+    cmd = np.zeros(SK.N_CMD)
+    cmd[3] = 1.0
+    cmd[4], cmd[5], cmd[6] = BRAKE_STIFFNESS, c3, lim.hold_torque_3
+    cmd[9], cmd[10], cmd[11] = BRAKE_STIFFNESS, c4, lim.hold_torque_4
+    cmd[14], cmd[15] = lim.power_rating_3, lim.power_rating_4
+    books = np.zeros(6)
+    buf_s = np.empty((sub, 4))
+    buf_p = np.empty((sub, 6))
+    S = np.empty((n + 1, 4))
+    B = np.zeros((n + 1, 6))
+    tau = np.zeros((n + 1, 2))
+    damp = np.full(n + 1, b_nom)
+    mode = np.zeros(n + 1, dtype=int)
+    powered = np.ones(n + 1, dtype=bool)
+    S[0] = x
+    m_prev = [_measure(x[0] - x[2] * ts, quant, 0.0, rng), _measure(x[1] - x[3] * ts, quant,
+                                                                  0.0, rng)]
+    rates = [x[2], x[3]]
+    last_valid = (-ts, m_prev[0], m_prev[1])
+    st = initial_state()
+    ev = 0
+    e0 = float(_energy(p, S[:1])[0])
+    for i in range(n):
+        t = i * ts
+        while ev < len(events) and events[ev][0] <= t + 1e-12:
+            usr = np.ascontiguousarray(case.users[events[ev][1]].coefficients, dtype=float)
+            ev += 1
+        estop = scenario.estop_time is not None and t >= scenario.estop_time - 1e-12
+        power_ok = scenario.power_loss_time is None or t < scenario.power_loss_time - 1e-12
+        drop = scenario.dropout is not None and (
+            scenario.dropout[0] <= t < scenario.dropout[0] + scenario.dropout[1])
+        if drop:  # dead reckoning along the commanded path from the last valid sample
+            age = t - last_valid[0]
+            w3p = 0.5 * (rates[0] + rates[1])
+            t3p = 0.5 * (last_valid[1] + last_valid[2]) + w3p * age
+            fq, fqp, _u, _v = DK.series(ref, zero_usr, t3p)
+            m1, m2 = t3p + fq, t3p - fq  # DeJong eq. (1), inverted
+            e1, e2 = w3p * (1.0 + fqp), w3p * (1.0 - fqp)
+        else:
+            m1 = _measure(x[0], quant, scenario.encoder_noise, rng)
+            m2 = _measure(x[1], quant, scenario.encoder_noise, rng)
+            gap = t - last_valid[0]
+            if gap > 1.5 * ts:  # first sample after a dropout: mean rate over the gap
+                e1, e2 = (m1 - last_valid[1]) / gap, (m2 - last_valid[2]) / gap
+            else:  # backward difference
+                e1, e2 = (m1 - m_prev[0]) / ts, (m2 - m_prev[1]) / ts
+            rates = [e1, e2]
+            last_valid = (t, m1, m2)
+        m_prev = [m1, m2]
+        th3m, th4m = 0.5 * (m1 + m2), 0.5 * (m1 - m2)  # DeJong eq. (1)
+        w3m, w4m = 0.5 * (e1 + e2), 0.5 * (e1 - e2)
+        f, fp, _fx, _fz = DK.series(ref, zero_usr, th3m)
+        c3t, c4t = DK.control(ctl, f, fp, th4m, w3m, w4m)  # DeJong eq. (5), projected
+        if ctl[4] == 0.0:
+            c3t, c4t = 0.0, 0.0  # controller switched off (free run)
+        j11, j12, j21, j22 = DK.pedal_jac(p, m1, m2)
+        xt4 = math.hypot(j11 - j12, j21 - j22)  # |d pedal / d theta4|
+        vx, vz = j11 * e1 + j12 * e2, j21 * e1 + j22 * e2
+        _a, _b, fx, fz = DK.series(zero_ref, usr, 0.5 * (x[0] + x[1]))  # pedal load cell
+        if ff_on:
+            qa, qb = j11 * fx + j21 * fz, j12 * fx + j22 * fz  # J^T F
+            u3, u4 = qa + qb, qa - qb  # DeJong eq. (2)
+            un = -fp * u3 + u4  # (normal . tau_user) sqrt(1 + f'^2)
+            if ctl[0] == 1.0:
+                c4t -= un  # tau3 = 0 reading, DeJong eq. (3)
+            else:
+                c3t += fp * un / (1.0 + fp * fp)
+                c4t -= un / (1.0 + fp * fp)
+        reading = Reading(t, w3m, abs(th4m - f) * xt4, math.hypot(vx, vz), math.hypot(fx, fz),
+                          fx * vx + fz * vz, not drop, power_ok, estop)
+        dec, st = supervise(lim, st, reading, c3t, c4t, w4m, b_nom)
+        t3a, t4a = (dec.tau3, dec.tau4) if power_ok else (0.0, 0.0)
+        th3, th4 = 0.5 * (x[0] + x[1]), 0.5 * (x[0] - x[1])
+        if dec.brake3 and cmd[8] == 0.0:
+            cmd[7], cmd[8] = th3, 1.0  # the brake clamps where the shaft is
+        if dec.brake4 and cmd[13] == 0.0:
+            cmd[12], cmd[13] = th4, 1.0
+        cmd[0], cmd[1], cmd[2] = t3a, t4a, dec.damping
+        status, k = SK.run_steps(p, zero_ref, usr, x, dt, sub, cmd, books, buf_s, buf_p)
+        if status != SK.OK:
+            raise SimulationError(_diagnose(status, t + k * dt, x, p, case.reference))
+        if abs(x[2]) > 200.0 or abs(x[3]) > 200.0:
+            raise SimulationError(f"blow-up: crank rates ({x[2]:.1f}, {x[3]:.1f}) rad/s "
+                                  "exceed 200 rad/s "
+                                  + _where(t + ts, x, p, case.reference))
+        S[i + 1] = x
+        B[i + 1] = books
+        tau[i] = (t3a, t4a)
+        damp[i] = dec.damping
+        mode[i] = MODE_CODE[dec.mode]
+        powered[i] = power_ok and dec.mode in (Mode.RUN, Mode.BRAKING)
+        if i % 2000 == 1999:
+            _check_books(p, S, B, i - 1999, i + 2, e0, dt * sub * (i + 1))
+    tau[n], damp[n], mode[n], powered[n] = tau[n - 1], damp[n - 1], mode[n - 1], powered[n - 1]
+    t_out = np.arange(n + 1, dtype=np.float64) * ts
+    return _assemble(case, p, t_out, S, B, tau, damp, mode, powered, st)
+
+
+def _energy(p: FloatArray, S: FloatArray) -> FloatArray:
+    return np.asarray(dyn.kinetic_energy(p, S[:, :2], S[:, 2:])
+                      + dyn.potential_energy(p, S[:, :2]))
+
+
+def _residual(p: FloatArray, S: FloatArray, B: FloatArray) -> tuple[float, float]:
+    E = _energy(p, S)
+    res = float(np.max(np.abs((E - E[0]) - np.sum(B, axis=1))))
+    scale = max(float(np.max(np.sum(np.abs(B), axis=1))), float(np.ptp(E)), 1.0)
+    return res, scale
+
+
+def _check_books(p: FloatArray, S: FloatArray, B: FloatArray, i0: int, i1: int, e0: float,
+                 t: float) -> None:
+    """Energy-growth guard on the rows ``i0:i1`` (the books must balance as they go)."""
+    E = _energy(p, S[i0:i1])
+    res = float(np.max(np.abs((E - e0) - np.sum(B[i0:i1], axis=1))))
+    scale = max(float(np.sum(np.abs(B[i1 - 1]))), abs(e0), 1.0)
+    if not res <= 1e-3 * scale:
+        raise SimulationError(f"energy books do not balance at t = {t:.3f} s: residual "
+                              f"{res:.3g} J of {scale:.3g} J (energy growth: the integration "
+                              "is unstable; lower the gains or raise the rate)")
+
+
+def _where(t: float, x: FloatArray, p: FloatArray, reference: Theta4Reference) -> str:
+    th3, th4 = 0.5 * (x[0] + x[1]), 0.5 * (x[0] - x[1])
+    sep = float(dyn.slider_separation(p, x[:2]))
+    err = math.degrees(th4 - float(reference.evaluate(th3)))
+    return (f"at t = {t:.4f} s: theta3 = {math.degrees(th3):.1f} deg, theta4 "
+            f"{err:+.2f} deg from the commanded path, slider separation {sep:.4f} m "
+            f"(A-frame limit {2 * p[dyn.P_A]:.4f} m)")
+
+
+def _diagnose(status: int, t: float, x: FloatArray, p: FloatArray,
+              reference: Theta4Reference) -> str:
+    where = _where(t, x, p, reference)
+    if status == SK.NO_CLOSURE:
+        return f"assembly failure: the A-frame cannot close {where}"
+    return f"the state became NaN {where}"
+
+
+def _assemble(case: FaultCase, p: FloatArray, t: FloatArray, S: FloatArray, B: FloatArray,
+              tau: FloatArray, damp: FloatArray, mode: NDArray[np.int_],
+              powered: NDArray[np.bool_], st: Any) -> FaultRun:
+    q, qd = S[:, :2], S[:, 2:]
+    th34 = np.column_stack([0.5 * (q[:, 0] + q[:, 1]), 0.5 * (q[:, 0] - q[:, 1])])  # eq. (1)
+    om34 = np.column_stack([0.5 * (qd[:, 0] + qd[:, 1]), 0.5 * (qd[:, 0] - qd[:, 1])])
+    pedal = dyn.pedal_xz(p, q)
+    J = dyn.pedal_jacobian(p, q)
+    v = np.einsum("nij,nj->ni", J, qd)
+    if case.desired_path is not None:
+        dense = np.asarray(case.desired_path.evaluate(np.arange(8192) / 8192.0), dtype=float)
+        err = polyline_distance(dense, pedal)
+    else:
+        err = commanded_path_error(p, case.reference, th34[:, 0], pedal)
+    res, scale = _residual(p, S, B)
+    if not res <= 1e-3 * scale:
+        raise SimulationError(f"energy books do not balance: residual {res:.3g} J of "
+                              f"{scale:.3g} J (energy growth: the integration is unstable)")
+    E = _energy(p, S)
+    I3 = case.device.differential.flywheel_inertia
+    pw = np.zeros_like(tau)
+    pw[:-1] = np.diff(B[:, 2:4], axis=0) / np.diff(t)[:, None]  # mean over each sample
+    pw[-1] = pw[-2]
+    return FaultRun(t, q, qd, th34, om34, pedal, np.linalg.norm(v, axis=1), err, tau,
+                    pw, damp, mode, powered, 0.5 * I3 * om34[:, 0] ** 2, E, B,
+                    res / scale, tuple(zip(st.tripped, st.trip_times, strict=True)),
+                    int(st.saturations))
+
+
+def evaluate(case: FaultCase, scenario: Scenario, run: FaultRun) -> ScenarioResult:
+    """Check ``run`` against the scenario's criteria and :class:`FaultBounds`."""
+    b = case.bounds
+    lim = scenario.limits or case.limits
+    pw = run.powered
+    err_p = float(np.max(run.path_error[pw])) if pw.any() else math.nan
+    err_u = float(np.max(run.path_error[~pw])) if (~pw).any() else math.nan
+    peak_t4 = float(np.max(np.abs(run.tau34[:, 1])))
+    peak_p4 = float(np.max(np.abs(run.power34[:, 1])))
+    tts = run.time_to_standstill(b.standstill_speed)
+    checks = [
+        Check("max path error while powered [m]", err_p, b.path_error,
+              bool(math.isnan(err_p) or err_p <= b.path_error)),
+        Check("peak actuator-4 torque [N m]", peak_t4, lim.torque_rating_4,
+              peak_t4 <= lim.torque_rating_4 * (1 + 1e-9)),
+        Check("peak actuator-4 power [W]", peak_p4, lim.power_rating_4,
+              peak_p4 <= lim.power_rating_4 * (1 + 1e-6)),
+        Check("energy-book residual [-]", run.balance_residual, b.balance,
+              run.balance_residual <= b.balance),
+    ]
+    if not math.isnan(err_u):
+        checks.append(Check("max path error after power cut [m]", err_u,
+                            b.unpowered_path_error, err_u <= b.unpowered_path_error))
+    tripped = {lay for lay, _t in run.trips}
+    if scenario.expect_trip:
+        ok = bool(tripped & set(scenario.expect_trip))
+        checks.append(Check("expected layer tripped (" + "/".join(
+            lay.name for lay in scenario.expect_trip) + ")", float(ok), 1.0, ok))
+    else:
+        checks.append(Check("stop layers tripped (none expected)", float(len(tripped)), 0.0,
+                            not tripped))
+    if scenario.must_stop:
+        checks.append(Check("time to standstill [s]", tts, b.standstill_time,
+                            bool(tts <= b.standstill_time)))
+        ef = float(run.flywheel_energy[-1])
+        checks.append(Check("flywheel energy at the end [J]", ef, 1.0, ef <= 1.0))
+    passed = all(c.passed for c in checks)
+    return ScenarioResult(scenario, run, tuple(checks), passed, err_p, err_u,
+                          float(np.max(run.pedal_speed)), peak_t4, peak_p4, tts)
+
+
+def run_scenario(case: FaultCase, scenario: Scenario,
+                 rng: np.random.Generator | None = None) -> ScenarioResult:
+    """Simulate and evaluate one scenario."""
+    return evaluate(case, scenario, simulate_faulted(case, scenario, rng=rng))
+
+
+def with_limits(scenario: Scenario, limits: SafetyLimits) -> Scenario:
+    """A copy of ``scenario`` with other limits."""
+    return replace(scenario, limits=limits)
+
+
+# ------------------------------------------------------------------ building a case
+
+
+@dataclass(frozen=True)
+class _Mirrored:
+    """A force shape for pedalling backwards: the forward pattern mirrored fore-aft."""
+
+    base: Any
+
+    def force(self, alpha: Any) -> FloatArray:
+        a = np.asarray(alpha, dtype=float)
+        F = np.asarray(self.base.force(math.pi - a), dtype=float)  # x -> -x mirror
+        return np.stack([-F[..., 0], F[..., 1]], axis=-1)
+
+
+def user_variants(user: UserForce, *, shape: Any = None, joint_path: Any = None,
+                  center: Any = None) -> dict[str, UserForce]:
+    """The pedal forces of the scenarios, from the nominal one.
+
+    ``double`` is twice the nominal force; ``static`` a user standing still, half the body
+    weight straight down (no net work per cycle); ``none`` no force (left the pedal);
+    ``reverse`` the nominal shape mirrored fore-aft (``alpha -> pi - alpha``,
+    ``Fx -> -Fx``), i.e. the same gait pattern driving the pedal backwards (fitted in
+    theta3 like the nominal one, :func:`pedalpath.robot.user.fit_user_force`), or, without
+    a shape, the nominal force reversed in sign.
+    """
+    from pedalpath.robot.user import fit_user_force
+
+    C = np.asarray(user.coefficients, dtype=float)
+    w = user.body_weight
+    if not math.isfinite(w):
+        w = 2.0 * float(abs(C[2, 0]))
+    static = np.zeros((4, 1))
+    static[2, 0] = -0.5 * w  # half the body weight on this pedal
+    if shape is not None and joint_path is not None:
+        c = np.mean(joint_path.pedal, axis=0) if center is None else center
+        rev = fit_user_force(_Mirrored(shape), joint_path.theta3, joint_path.pedal, c,
+                             n_terms=user.n_terms)
+        rev = replace(rev, coefficients=rev.coefficients * user.scale)
+    else:
+        rev = replace(user, coefficients=-C)
+    return {"nominal": user, "double": replace(user, coefficients=2.0 * C),
+            "static": UserForce(static), "none": UserForce.zero(), "reverse": rev}
+
+
+def default_limits(case_device: Device, nominal: FaultRun, users: dict[str, UserForce],
+                   reference: Theta4Reference, **overrides: float) -> SafetyLimits:
+    """Ratings and thresholds derived from the design and its nominal run.
+
+    Actuator 4 is sized for a user pushing twice as hard: torque rating the larger of
+    1.25 x the nominal peak and 1.1 x the largest static torque of the double-force user on
+    4 along the path, power rating the larger of DeJong's 470 W (sec. 6.2) and 2.5 x the
+    nominal peak; actuator 3 (controller part): 1.25 x the
+    nominal peak torque and 750 W (sec. 6.2).  Eddy-current damper ``b_max`` = 8 x the
+    nominal damping (``I3/b_max`` = 0.36 s for DeJong's 10 kg m^2 and 3.5 N m s).
+    Holding brakes: 2 x (on 3) and 1.5 x (on 4) the largest torque the double-force user
+    exerts on that shaft along the path (the brake on 3 also makes the category-0 stop:
+    a shorter stop keeps the pedal nearer the path once the phase is locked).
+    Path-deviation trip at 3 x the nominal path error (at least 4 mm);
+    cadence trip at 130 rpm; pedal speed trip at 1.5 x the nominal peak.
+    """
+    p = dyn.pack_device(case_device)
+    th3 = np.linspace(0.0, TWO_PI, 721)
+    f = reference.evaluate(th3)
+    q = np.stack([th3 + f, th3 - f], axis=-1)
+    J = dyn.pedal_jacobian(p, q)
+    F = users["double"].evaluate(th3)
+    Q = np.einsum("nki,nk->ni", J, F)  # J^T F on theta1, theta2
+    t3u, t4u = np.abs(Q[:, 0] + Q[:, 1]), np.abs(Q[:, 0] - Q[:, 1])  # DeJong eq. (2)
+    pk4 = float(np.max(np.abs(nominal.tau34[:, 1])))
+    pp4 = float(np.max(np.abs(nominal.power34[:, 1])))
+    pk3 = float(np.max(np.abs(nominal.tau34[:, 0])))
+    kw: dict[str, float] = {
+        "torque_rating_4": max(1.25 * pk4, 1.1 * float(np.max(t4u))),
+        "power_rating_4": max(470.0, 2.5 * pp4),
+        "torque_rating_3": max(1.25 * pk3, 1.0),
+        "power_rating_3": 750.0,
+        "damping_max": 8.0 * max(case_device.differential.damping, 0.5),
+        "hold_torque_3": 2.0 * float(np.max(t3u)),
+        "hold_torque_4": 1.5 * float(np.max(t4u)),
+        "max_path_error": max(3.0 * float(np.max(nominal.path_error)), 0.004),
+        "max_pedal_speed": 1.5 * float(np.max(nominal.pedal_speed)),
+    }
+    kw.update(overrides)
+    return SafetyLimits(**kw)  # type: ignore[arg-type]
+
+
+def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torque4: float,
+                       event_time: float = 1.0,
+                       duration: float = 6.0) -> tuple[Scenario, ...]:
+    """The fault scenarios of issue 7, in order (times [s]).
+
+    ``worst_time`` is the moment to cut the phase motor's power
+    (:func:`worst_power_loss_moment`: the instant, found by a scan over one cycle, at
+    which the pedal then moves farthest from the path); the 20 ms encoder dropout starts
+    there too.
+    ``nominal_peak_torque4`` [N m] sets the undersized rating (0.6 x) of ``saturate4``.
+    """
+    te, d = event_time, duration
+    lim = case.limits
+    # a stopping scenario always runs long enough to show the standstill
+    ds = max(d, te + case.bounds.standstill_time + 0.5)
+    dw = max(d, worst_time + case.bounds.standstill_time + 0.5)
+    low = replace(lim, torque_rating_4=0.6 * nominal_peak_torque4)
+    stop = (Layer.USER_STOPPED, Layer.USER_LEFT, Layer.REVERSE, Layer.OVERSPEED,
+            Layer.PATH_DEVIATION)
+    return (
+        Scenario("nominal", "nominal run (DeJong sec. 6.2 user)", d),
+        Scenario("user_stops", "user stops pushing mid-stride (stands still)", ds + 2,
+                 user_events=((te, "static"),), expect_trip=(Layer.USER_STOPPED,),
+                 must_stop=True),
+        Scenario("user_leaves", "user steps off the pedal", ds,
+                 user_events=((te, "none"),), expect_trip=(Layer.USER_LEFT,), must_stop=True),
+        Scenario("push_double", "user pushes twice as hard", ds + 2,
+                 user_events=((te, "double"),), expect_trip=stop, must_stop=True),
+        Scenario("reverse", "user reverses suddenly", ds + 2, user_events=((te, "reverse"),),
+                 expect_trip=(Layer.REVERSE, Layer.USER_STOPPED), must_stop=True),
+        Scenario("saturate4", "actuator 4 saturates at a rating of 0.6 x the nominal peak",
+                 ds, limits=low, expect_trip=(Layer.OVERLOAD, Layer.PATH_DEVIATION),
+                 must_stop=True),
+        Scenario("encoder_noise", "17-bit encoders with 1-count noise", d,
+                 encoder_counts=2**17, encoder_noise=TWO_PI / 2**17),
+        Scenario("rate_250", "control loop at 250 Hz", d, control_rate=250.0),
+        Scenario("rate_500", "control loop at 500 Hz", d, control_rate=500.0),
+        Scenario("rate_1000", "control loop at 1000 Hz", d, control_rate=1000.0),
+        Scenario("dropout_20ms", "encoder dropout of 20 ms at the peak torque", d,
+                 dropout=(worst_time, 0.020)),
+        Scenario("power_loss", "phase-motor power lost at the worst moment", dw,
+                 power_loss_time=worst_time, expect_trip=(Layer.POWER_LOSS,), must_stop=True),
+        Scenario("estop", "emergency stop at full speed", ds, estop_time=te,
+                 expect_trip=(Layer.ESTOP,), must_stop=True),
+    )
+
+
+def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, UserForce],
+                 controller: PathController, *, desired_path: Any = None,
+                 bounds: FaultBounds | None = None, limits: SafetyLimits | None = None,
+                 limit_overrides: dict[str, float] | None = None, direction: int = 1,
+                 initial_cadence: float = 9.42, rate: float = 2000.0,
+                 feedforward: bool = True, theta3_start: float = 0.0,
+                 probe_duration: float = 3.0) -> tuple[FaultCase, FaultRun]:
+    """A :class:`FaultCase` with limits derived from a nominal probe run (unless given).
+
+    The probe runs the nominal user with unlimited ratings for ``probe_duration`` [s];
+    :func:`default_limits` derives the ratings and thresholds from it, then
+    ``limit_overrides`` (SafetyLimits field -> value, SI) replace single values.
+
+    Returns
+    -------
+    (FaultCase, FaultRun)
+        The case and the probe run.
+    """
+    big = SafetyLimits(torque_rating_4=1e9, power_rating_4=1e12, torque_rating_3=1e9,
+                       power_rating_3=1e12, max_path_error=1.0, max_pedal_speed=1e3,
+                       max_cadence=1e3, direction=direction)
+    case = FaultCase(device, reference, users, controller, big, bounds or FaultBounds(),
+                     desired_path, direction, initial_cadence, rate, feedforward=feedforward,
+                     theta3_start=theta3_start)
+    probe = simulate_faulted(case, Scenario("probe", "nominal probe", probe_duration))
+    if limits is None:
+        limits = default_limits(device, probe, users, reference, direction=direction,
+                                **(limit_overrides or {}))
+    elif limit_overrides:
+        limits = replace(limits, **limit_overrides)  # type: ignore[arg-type]
+    return replace(case, limits=limits), probe
+
+
+def worst_moment(run: FaultRun, after: float = 1.0) -> float:
+    """Time [s] of the largest |actuator-4 torque| in the cycle that follows ``after``."""
+    w = max(abs(float(np.mean(run.omega34[:, 0]))), 1e-6)
+    sel = (run.t >= after) & (run.t < after + TWO_PI / w)
+    if not sel.any():
+        sel = run.t >= 0.0
+    i = np.flatnonzero(sel)
+    return float(run.t[i[np.argmax(np.abs(run.tau34[i, 1]))]])
+
+
+def worst_power_loss_moment(case: FaultCase, probe: FaultRun, *, after: float = 1.0,
+                            n: int = 24, settle: float = 0.6) -> tuple[float, FloatArray]:
+    """The instant at which losing the phase motor's power moves the pedal farthest.
+
+    Scans ``n`` instants over the cycle that follows ``after`` (plus the instant of the
+    largest actuator-4 torque, :func:`worst_moment`) with a short power-loss run each
+    (``settle`` [s] after the cut) and returns the worst.
+
+    Returns
+    -------
+    (t_worst, table)
+        Time [s] and a ``(n + 1, 2)`` table of (cut time [s], largest pedal distance from
+        the path after the cut [m]).
+    """
+    w = max(abs(float(np.mean(probe.omega34[:, 0]))), 1e-6)
+    times = list(after + TWO_PI / w * np.arange(n) / n) + [worst_moment(probe, after)]
+    rows = []
+    for tc in times:
+        tc = round(tc * case.gain_rate) / case.gain_rate  # on a control sample
+        run = simulate_faulted(case, Scenario("scan", "", tc + settle, power_loss_time=tc))
+        rows.append((tc, float(np.max(run.path_error[run.t >= tc]))))
+    table = np.asarray(rows)
+    return float(table[np.argmax(table[:, 1]), 0]), table
+
+
+def run_all(case: FaultCase, probe: FaultRun, *, duration: float = 6.0,
+            rng: np.random.Generator | None = None,
+            progress: Any = None) -> tuple[ScenarioResult, ...]:
+    """Run :func:`standard_scenarios` on ``case`` (``progress(name)`` is called before each)."""
+    rng = np.random.default_rng(0) if rng is None else rng
+    out = []
+    pk4 = float(np.max(np.abs(probe.tau34[:, 1])))
+    t_worst, _table = worst_power_loss_moment(case, probe)
+    for sc in standard_scenarios(case, worst_time=t_worst, nominal_peak_torque4=pk4,
+                                 duration=duration):
+        if progress is not None:
+            progress(sc.name)
+        out.append(run_scenario(case, sc, rng))
+    return tuple(out)

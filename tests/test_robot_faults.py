@@ -1,0 +1,320 @@
+"""Fault scenarios of the cyclic robot with the supervisor in the loop (pedalpath.robot.faults).
+
+The device is the DESIGN.md feasibility case (``feasibility_case``: 50 x 22 cm ellipse,
+A-frame of 0.70 m links, in-line slider-cranks, link masses), with DeJong's section 6.2
+flywheel (10 kg m^2), damper (3.5 N m s) and a 300 W user at 90 rpm (sec. 6.1 force
+shape).  Tests check each scenario's criteria, the energy books (user work = damper heat
++ change in stored energy + actuator work) and the numerical guards.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pedalpath.exceptions import DesignError, SimulationError
+from pedalpath.robot import faults as F
+from pedalpath.robot.control import PathController
+from pedalpath.robot.safety import Layer, SafetyLimits
+from pedalpath.robot.simulate import feasibility_case, simulate
+from pedalpath.robot.user import UserForce, UserForceShape, fit_user_force
+
+BIG = SafetyLimits(torque_rating_4=1e9, power_rating_4=1e12, torque_rating_3=1e9,
+                   power_rating_3=1e12, max_path_error=1.0, max_pedal_speed=1e3,
+                   max_cadence=1e3)
+
+
+@pytest.fixture(scope="module")
+def parts():
+    dev, jp, ref, path = feasibility_case()
+    shape = UserForceShape()
+    user = fit_user_force(shape, jp.theta3, jp.pedal, np.mean(jp.pedal, axis=0), power=300.0,
+                          cadence=9.42)
+    users = F.user_variants(user, shape=shape, joint_path=jp)
+    return dev, jp, ref, path, users
+
+
+@pytest.fixture(scope="module")
+def prepared(parts):
+    dev, jp, ref, path, users = parts
+    return F.prepare_case(dev, ref, users, PathController(), desired_path=path)
+
+
+@pytest.fixture(scope="module")
+def results(prepared):
+    case, probe = prepared
+    return {r.scenario.name: r for r in F.run_all(case, probe, duration=5.0)}
+
+
+def test_supervised_loop_matches_the_sampled_simulate_exactly(parts):
+    """Independent cross-check: with ratings out of reach and no feedforward, the fault
+    loop is the sampled controller of robot.simulate (1 kHz, zero-order hold)."""
+    dev, _jp, ref, _path, users = parts
+    case = F.FaultCase(dev, ref, users, PathController(), BIG, rate=1000.0, feedforward=False)
+    run = F.simulate_faulted(case, F.Scenario("x", "", 1.5))
+    r = simulate(dev, ref, users["nominal"], PathController(sample_rate=1000.0), duration=1.5,
+                 rate=1000.0)
+    assert run.trips == ()
+    np.testing.assert_allclose(run.q, r.q, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(run.qd, r.qd, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(run.tau34[:-1, 1], r.tau34[:-1, 1], rtol=0, atol=1e-7)
+
+
+def test_energy_books_balance_and_have_the_physical_signs(results):
+    """User work = damper heat + change in stored energy + actuator work (to 1e-6)."""
+    for name, r in results.items():
+        run = r.run
+        W = run.books[-1]
+        dE = run.energy[-1] - run.energy[0]
+        assert abs(dE - W.sum()) <= 1e-6 * max(np.abs(W).sum(), 1.0), name
+        assert run.balance_residual < 1e-6, name
+        assert W[1] <= 0.0, name  # the damper only absorbs (DeJong sec. 4.2)
+    W = results["nominal"].run.books[-1]
+    assert W[0] > 0.0  # the user feeds the device (sec. 3.6)
+
+
+def test_long_run_no_drift_and_books_balance(prepared):
+    """30 cycles (the 1,000-cycle figure is in benchmarks/bench_faults.py)."""
+    case, _probe = prepared
+    run = F.simulate_faulted(case, F.Scenario("long", "", 30 * 2 * math.pi / 9.3))
+    assert run.trips == ()
+    assert run.balance_residual < 1e-6
+    n = run.t.size
+    early = np.max(run.path_error[n // 6: n // 3])  # after the cadence has settled
+    late = np.max(run.path_error[-n // 6:])
+    assert late <= 1.1 * early + 1e-5
+    assert np.max(run.path_error) < case.bounds.path_error
+
+
+def test_nominal_scenario_trips_nothing(results):
+    r = results["nominal"]
+    assert r.passed and r.run.trips == () and r.run.saturations == 0
+    assert r.max_path_error < 2e-3  # DeJong sec. 6.2: "less than 2 mm"
+
+
+@pytest.mark.parametrize("name", ["nominal", "user_stops", "user_leaves", "push_double",
+                                  "reverse", "saturate4", "encoder_noise", "rate_250",
+                                  "rate_500", "rate_1000", "dropout_20ms", "power_loss",
+                                  "estop"])
+def test_every_scenario_meets_its_criteria(prepared, results, name):
+    r = results[name]
+    failed = [c for c in r.checks if not c.passed]
+    assert r.passed, failed
+    lim = r.scenario.limits or prepared[0].limits
+    assert r.peak_torque4 <= lim.torque_rating_4 * (1 + 1e-9)
+    assert r.peak_power4 <= lim.power_rating_4 * (1 + 1e-9)
+    assert math.isnan(r.max_path_error) or r.max_path_error <= prepared[0].bounds.path_error
+
+
+@pytest.mark.parametrize(("name", "layer"), [("user_stops", Layer.USER_STOPPED),
+                                             ("user_leaves", Layer.USER_LEFT),
+                                             ("reverse", Layer.USER_STOPPED),
+                                             ("saturate4", Layer.OVERLOAD),
+                                             ("power_loss", Layer.POWER_LOSS),
+                                             ("estop", Layer.ESTOP)])
+def test_the_layer_built_for_the_scenario_trips_first(results, name, layer):
+    r = results[name]
+    assert r.run.trips[0][0] is layer
+    t_event = r.scenario.estop_time or r.scenario.power_loss_time or \
+        (r.scenario.user_events[0][0] if r.scenario.user_events else 0.0)
+    assert r.run.trips[0][1] >= t_event - 1e-9
+
+
+def test_controlled_scenarios_trip_nothing(results):
+    for name in ("encoder_noise", "rate_250", "rate_500", "rate_1000", "dropout_20ms"):
+        assert results[name].run.trips == (), name
+
+
+def test_estop_stops_no_faster_than_the_brakes_allow(prepared, results):
+    """Standstill within the bound and within the momentum bounds of the brakes.
+
+    With the flywheel's inertia ``I3 <= m3 <= I3 + 1`` kg m^2 (links), the holding brake
+    ``T`` (engaging after ``brake_delay``), the damper ``b_max`` and a user torque on 3 of
+    at most ``T/3`` (``default_limits`` sizes ``T`` at 1.5 x the double user's):
+    ``I3 w0 / (4T/3 + b_max w0) <= t_stop <= delay + (I3 + 1) w0 / (2T/3)``.
+    """
+    case, _ = prepared
+    r = results["estop"]
+    lim = case.limits
+    i0 = int(np.searchsorted(r.run.t, r.run.stop_time))
+    w0 = abs(float(r.run.omega34[i0, 0]))
+    I3 = case.device.differential.flywheel_inertia
+    T = lim.hold_torque_3
+    t_min = I3 * w0 / (4.0 * T / 3.0 + lim.damping_max * w0)
+    t_max = lim.brake_delay + (I3 + 1.0) * w0 / (2.0 * T / 3.0)
+    assert t_min <= r.time_to_standstill <= min(t_max, case.bounds.standstill_time)
+    assert r.run.flywheel_energy[i0] > 300.0 and r.run.flywheel_energy[-1] < 1e-3
+    assert lim.time_constant(I3) == pytest.approx(I3 / lim.damping_max)
+
+
+def test_power_loss_at_the_scanned_worst_moment(prepared):
+    case, probe = prepared
+    t, table = F.worst_power_loss_moment(case, probe, n=6)
+    assert t in table[:, 0]
+    assert table[:, 1].max() == pytest.approx(table[table[:, 0] == t, 1].max())
+    assert np.all(table[:, 1] <= case.bounds.unpowered_path_error)
+
+
+def test_power_loss_zeroes_the_phase_torque_and_locks_it(results):
+    r = results["power_loss"]
+    run = r.run
+    after = run.t >= r.scenario.power_loss_time + 1e-9
+    assert np.all(run.tau34[after] == 0.0)
+    assert np.all(run.mode[after] == 3)
+    assert r.max_unpowered_path_error <= F.FaultBounds().unpowered_path_error
+
+
+def test_saturation_holds_the_rating_and_locks_before_the_pedal_leaves(results):
+    r = results["saturate4"]
+    lim = r.scenario.limits
+    assert lim is not None
+    assert r.run.saturations > 0
+    assert r.peak_torque4 <= lim.torque_rating_4 * (1 + 1e-12)
+    assert r.peak_power4 <= lim.power_rating_4 * (1 + 1e-9)
+    assert r.max_path_error <= F.FaultBounds().path_error
+
+
+def test_encoder_noise_is_seeded(prepared):
+    case, _ = prepared
+    sc = F.Scenario("n", "", 0.5, encoder_counts=2**14, encoder_noise=1e-3)
+    a = F.simulate_faulted(case, sc, rng=np.random.default_rng(7))
+    b = F.simulate_faulted(case, sc, rng=np.random.default_rng(7))
+    c = F.simulate_faulted(case, sc, rng=np.random.default_rng(8))
+    np.testing.assert_array_equal(a.q, b.q)
+    assert np.max(np.abs(a.q - c.q)) > 0.0
+
+
+def test_simulation_error_on_injected_nan(parts):
+    dev, _jp, ref, _path, users = parts
+    bad = dict(users)
+    C = users["nominal"].coefficients.copy()
+    C[2, 0] = np.nan
+    bad["nan"] = UserForce(C)
+    case = F.FaultCase(dev, ref, bad, PathController(), BIG)
+    with pytest.raises(SimulationError, match="NaN"):
+        F.simulate_faulted(case, F.Scenario("nan", "", 0.2, user_events=((0.05, "nan"),)))
+
+
+def test_simulation_error_on_impossible_pose(parts):
+    dev, _jp, ref, _path, users = parts
+    case = F.FaultCase(dev, ref, users, PathController(), BIG)
+    from pedalpath.robot import dynamics as dyn
+
+    g = np.linspace(-math.pi, math.pi, 181)
+    q = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    z = dyn.pedal_xz(dyn.pack_device(dev), q)[:, 1]
+    bad = q[np.isnan(z)][0]  # crank angles at which the A-frame cannot close (~8 % of the torus)
+    x0 = np.array([bad[0], bad[1], 0.0, 0.0])
+    with pytest.raises(SimulationError, match="assembly failure.*initial state"):
+        F.simulate_faulted(case, F.Scenario("pose", "", 0.2), initial_state_override=x0)
+
+
+def test_simulation_error_when_the_free_phase_drifts_out_of_assembly(parts):
+    """DESIGN.md: without the controller the phase drifts into the unreachable region."""
+    dev, _jp, ref, _path, users = parts
+    case = F.FaultCase(dev, ref, users, PathController(enabled=False), BIG)
+    with pytest.raises(SimulationError, match="A-frame"):
+        F.simulate_faulted(case, F.Scenario("drift", "", 2.0))
+
+
+def test_simulation_error_on_unstable_gains(parts):
+    dev, _jp, ref, _path, users = parts
+    case = F.FaultCase(dev, ref, users, PathController(stiffness=5e7, damping=5e4), BIG,
+                       rate=1000.0)
+    with pytest.raises(SimulationError):
+        F.simulate_faulted(case, F.Scenario("unstable", "", 1.0))
+
+
+def test_bad_scenario_input_raises_design_error(prepared):
+    case, _ = prepared
+    with pytest.raises(DesignError, match="control_rate"):
+        F.simulate_faulted(case, F.Scenario("r", "", 0.1, control_rate=300.0))
+    with pytest.raises(DesignError, match="user_events"):
+        F.simulate_faulted(case, F.Scenario("u", "", 0.1, user_events=((0.0, "ghost"),)))
+
+
+def test_reverse_user_does_negative_work_going_forward(parts):
+    """The mirrored user (pedalling backwards) takes ~ the nominal work per cycle back."""
+    _dev, jp, _ref, _path, users = parts
+    t3 = jp.theta3
+    W = {}
+    for k in ("nominal", "reverse", "static"):
+        Fv = users[k].evaluate(t3)
+        dp = np.diff(np.vstack([jp.pedal, jp.pedal[:1]]), axis=0)
+        W[k] = float(np.sum(0.5 * (Fv + np.roll(Fv, -1, axis=0)) * dp))
+    assert W["nominal"] > 150.0
+    assert W["reverse"] == pytest.approx(-W["nominal"], rel=0.1)
+    assert abs(W["static"]) < 1e-6 * W["nominal"]
+
+
+def _cli(argv):
+    from pedalpath.cli import robot_faults as RF
+
+    p = argparse.ArgumentParser()
+    RF.add_parser(p.add_subparsers())
+    a = p.parse_args(argv)
+    return a.func(a)
+
+
+def test_cli_json_and_exit_codes(tmp_path, capsys):
+    src = open("examples/dejong_section6.toml").read()
+    good = tmp_path / "d.toml"
+    good.write_text(src + "\n[safety]\nduration_s = 3.0\n")
+    assert _cli(["faults", str(good), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["passed"] and len(out["scenarios"]) == 13
+    s = {d["name"]: d for d in out["scenarios"]}
+    assert s["estop"]["trips"][0]["layer"] == "ESTOP"
+    assert s["estop"]["time_to_standstill_s"] <= out["bounds"]["standstill_time_s"]
+    assert out["layers"][0]["layer"] == "ESTOP"
+    strict = tmp_path / "s.toml"
+    strict.write_text(src + "\n[safety]\nduration_s = 3.0\npath_error_bound_mm = 0.01\n")
+    assert _cli(["faults", str(strict), "--json"]) == 1
+    capsys.readouterr()
+    bad = tmp_path / "b.toml"
+    bad.write_text(src + "\n[safety]\nhold_torque_3 = 5.0\n")
+    with pytest.raises(DesignError, match="safety.hold_torque_3: unknown key"):
+        _cli(["faults", str(bad)])
+
+
+def test_cli_writes_figures(tmp_path, capsys):
+    d = tmp_path / "d.toml"
+    d.write_text(open("examples/dejong_section6.toml").read() + "\n[safety]\nduration_s = 2.0\n")
+    out = tmp_path / "out"
+    assert _cli(["faults", str(d), "--out", str(out)]) == 0
+    names = {p.name for p in out.iterdir()}
+    assert {"faults.json", "faults_summary.png", "faults_summary.svg", "fault_estop.png",
+            "fault_estop.svg"} <= names
+    assert "PASS" in capsys.readouterr().out
+
+
+def test_reverse_layer_catches_a_user_starting_backwards(prepared):
+    """From a slow start (10 rpm) the mirrored user turns the flywheel backwards before the
+    power average is armed: REVERSE trips and the machine brakes to a hold."""
+    case, _ = prepared
+    slow = replace(case, initial_cadence=1.0)
+    run = F.simulate_faulted(slow, F.Scenario("back", "", 3.0, user_events=((0.0, "reverse"),)))
+    assert run.trips[0][0] is Layer.REVERSE
+    assert run.omega34[int(np.searchsorted(run.t, run.trips[0][1])), 0] < -case.limits.reverse_speed
+    assert run.time_to_standstill(case.bounds.standstill_speed) < case.bounds.standstill_time
+    assert abs(run.omega34[-1, 0]) < case.bounds.standstill_speed
+
+
+def test_energy_growth_guard_raises(parts):
+    """Books that stop balancing (energy created by the integration) stop the run."""
+    from pedalpath.robot import dynamics as dyn
+
+    dev, _jp, ref, _path, _users = parts
+    p = dyn.pack_device(dev)
+    S = np.zeros((3, 4))
+    S[:, 2] = S[:, 3] = [9.0, 9.0, 9.5]  # the flywheel speeds up ...
+    B = np.zeros((3, 6))  # ... with no work done on it
+    e0 = float(F._energy(p, S[:1])[0])
+    F._check_books(p, S, B, 0, 2, e0, 0.0)  # balanced so far
+    with pytest.raises(SimulationError, match="energy books do not balance"):
+        F._check_books(p, S, B, 0, 3, e0, 0.002)
