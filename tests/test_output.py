@@ -34,3 +34,15 @@ def test_output_dir_commits_all_or_nothing(tmp_path) -> None:
         "sub/fig5.svg",
     ]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_atomic_open_gives_the_usual_file_mode(tmp_path) -> None:
+    import os
+
+    mask = os.umask(0o022)
+    try:
+        with atomic_open(tmp_path / "a.txt") as fh:
+            fh.write("x")
+    finally:
+        os.umask(mask)
+    assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o644

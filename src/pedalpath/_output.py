@@ -18,6 +18,13 @@ from pathlib import Path
 from typing import IO
 
 
+def _default_mode() -> int:
+    """``0666`` less the process umask: the mode ``open()`` would have given a new file."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 @contextmanager
 def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kw: object) -> Iterator[IO]:
     """Open ``path`` for writing through a temporary file renamed on success."""
@@ -28,6 +35,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kw: object) -> 
     try:
         with open(tmp, mode, **kw) as fh:  # type: ignore[call-overload]
             yield fh
+        os.chmod(tmp, _default_mode())  # mkstemp creates 0600; give the file the usual mode
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
