@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from pedalpath.design.synth import (
     DEFAULT_S_MAX_M2,
+    build_settings,
     load_synth_design,
     parse_synth_design,
 )
@@ -274,6 +275,12 @@ def test_unknown_keys_are_named() -> None:
         (("stage1", "l5_max"), "90", r"^stage1\.l5_max: '90' is a string"),
         (("stage2", "l3_range"), [0, 10], r"^stage2\.l3_range: .*lengths > 0"),
         (("stage2", "l3_cells"), 2.5, r"^stage2\.l3_cells: 2\.5 is a number; expected an int"),
+        (("stage2", "min_transmission_angle_deg"), 0.0,
+         r"^stage2\.min_transmission_angle_deg: 0 deg is out of range; expected > 0 deg"),
+        (("stage2", "min_transmission_angle_deg"), 90,
+         r"^stage2\.min_transmission_angle_deg: 90 deg is out of range; expected < 90 deg"),
+        (("stage2", "min_transmission_angle_deg"), "30",
+         r"^stage2\.min_transmission_angle_deg: '30' is a string; expected a number"),
         (("stage3", "objective"), "l1", r"^stage3\.objective: 'l1' is not allowed"),
         (("stage3", "refine"), "yes", r"^stage3\.refine: 'yes' is a string; expected true"),
     ],
@@ -373,3 +380,17 @@ def test_ellipse_tilt_deg_in_degrees_as_in_the_robot_files() -> None:
     # the old radian key is refused, naming the key
     data["paths"][0]["tilt"] = data["paths"][0].pop("tilt_deg")
     _error(data, r"paths\[0\]\.tilt: unknown key")
+
+
+def test_min_transmission_angle_deg_converts_to_the_settings_in_radians() -> None:
+    """``[stage2] min_transmission_angle_deg`` (degrees at the edge) reaches
+    SynthesisSettings.min_transmission_angle in radians; absent, it is None (the paper's
+    method, no limit), also in the shipped Example 1."""
+    data = _minimal()
+    data["stage2"] = {"min_transmission_angle_deg": 35}
+    d = parse_synth_design(data)
+    assert d.stage2.min_transmission_angle == pytest.approx(np.radians(35.0), rel=1e-15)
+    assert build_settings(d).min_transmission_angle == d.stage2.min_transmission_angle
+    for plain in (parse_synth_design(_minimal()), load_synth_design(EX1)):
+        assert plain.stage2.min_transmission_angle is None
+        assert build_settings(plain).min_transmission_angle is None

@@ -21,6 +21,7 @@ from pedalpath.cli import synth as cli
 from pedalpath.design.synth import build_settings, load_synth_design
 from pedalpath.exceptions import DesignError
 from pedalpath.fourbar import synthesis
+from pedalpath.fourbar.kinematics import FourBar
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EX1 = ROOT / "examples" / "vilas_example1.toml"
@@ -280,6 +281,51 @@ def test_auto_tries_every_type_and_keeps_the_least_e_total(
     assert doc["adjustment"] == min(passed, key=lambda t: t["e_total"])["adjustment"]
     assert types["rocker_pivot"]["e_total"] < types["rocker_length"]["e_total"]
     assert types["rocker_pivot"]["f"] < types["rocker_length"]["f"]
+
+
+def test_transmission_angle_limit_in_the_json_and_the_table(
+        tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``[stage2] min_transmission_angle_deg = 30`` on the reduced Example 1: every
+    ``paths[]`` entry (final, stage2, stage3) carries ``transmission_angle_min_deg`` >= 30,
+    equal to the library's per-stage report in degrees; the table prints both rows and the
+    limit."""
+    f = _design(tmp_path, EX1, {"stage1.cells": [20, 20], "stage2.l3_cells": 4,
+                                "stage2.min_transmission_angle_deg": 30.0})
+    doc = _json_run(["synth", str(f), "--json"], capsys)
+    design = load_synth_design(f)
+    res = synthesis.synthesize(design.synthesis_paths(), synthesis.Adjustment.CRANK_LENGTH,
+                               build_settings(design))
+    assert doc["stage2"]["min_transmission_angle_deg"] == pytest.approx(30.0, rel=1e-12)
+    for where, key in ((doc["paths"], "stage3"), (doc["stage3"]["paths"], "stage3"),
+                       (doc["stage2"]["paths"], "stage2")):
+        got = [p["transmission_angle_min_deg"] for p in where]
+        assert got == pytest.approx(np.degrees(res.transmission_angle_min[key]), rel=1e-12)
+        assert min(got) >= 30.0 - 1e-9
+    assert _main(["synth", str(f)]) == 0
+    out = capsys.readouterr().out
+    rows = {ln.split("  ")[0].strip(): ln.split()[-3:] for ln in out.splitlines()}
+    for row, key in (("min transmission angle stage II [deg]", "stage2"),
+                     ("min transmission angle final [deg]", "stage3")):
+        assert [float(v) for v in rows[row]] == pytest.approx(
+            np.degrees(res.transmission_angle_min[key]), abs=0.006)
+    assert "transmission angle kept within [30, 150] deg" in out
+
+
+def test_without_the_limit_the_json_still_reports_the_angle(
+        tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """No key (the paper's method): the setting is null, the angle is still reported."""
+    doc = _json_run(["synth", str(_small_ex1(tmp_path)), "--json", "--no-refine"], capsys)
+    assert doc["stage2"]["min_transmission_angle_deg"] is None
+    mus = [p["transmission_angle_min_deg"] for p in doc["stage2"]["paths"]]
+    # the mechanism as printed (cm; the angle does not depend on the length unit)
+    fbs = [FourBar(A=tuple(doc["mechanism"]["A"]), l1=p["l1"], l2=p["l2"], l3=p["l3"],
+                   l4=p["l4"], l5=p["l5"], beta=p["beta"], delta=p["delta"], mode=p["mode"])
+           for p in doc["mechanism"]["paths"]]
+    phi = np.linspace(0.0, 2 * np.pi, 7200, endpoint=False) + 1e-3
+    for fb, mu in zip(fbs, mus, strict=True):
+        m = np.degrees(fb.transmission_angle(phi))
+        assert mu == pytest.approx(np.min(np.minimum(m, 180.0 - m)), abs=1e-4)
+    assert [p["transmission_angle_min_deg"] for p in doc["paths"]] == mus
 
 
 # ------------------------------------------------------------------ --out

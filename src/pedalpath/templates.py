@@ -109,6 +109,8 @@ l3_range = [20.0, 150.0]              # coupler length interval (0 < low < high;
                                       # 0.25 to 2 times the largest path diagonal)
 l3_cells = 8                          # sub-intervals of l3 (1..10000, default 8)
 beta_cells = 4                        # sub-intervals of beta in [0, 2 pi) (1..10000, default 4)
+# min_transmission_angle_deg = 30.0   # keep mu (angle BCD) in [mu, 180 - mu] deg over the
+                                      # crank turn (0 < mu < 90; default: no limit, the paper's)
 
 # Stage III: refinement of the Stage II mechanism on the true path error.
 [stage3]

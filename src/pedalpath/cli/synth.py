@@ -6,7 +6,10 @@ the locus of C, Stage III refinement on the true path error), and prints a table
 paper's Table 1 with the paper's published values beside ours where the file has them.
 
 ``--json`` prints one JSON object instead (lengths in the file's length unit, angles in rad,
-S and f in unit^2, times in s); ``--out DIR`` writes the paper's figures (PNG + SVG) and
+S and f in unit^2, times in s; the one exception, named by its ``_deg`` suffix, is
+``transmission_angle_min_deg`` in every ``paths[]`` entry: the least transmission angle over
+the crank turn, min(mu, 180 - mu) with mu the angle BCD, in degrees, and the setting
+``stage2.min_transmission_angle_deg``); ``--out DIR`` writes the paper's figures (PNG + SVG) and
 ``result.json``, staged so that a failed run writes nothing.  ``--export dxf,svg,csv``
 writes the final mechanism as DXF/SVG (one layer per path) and its coupler curves and point
 errors as CSV into ``--out DIR`` or the current folder, named after the design file
@@ -114,6 +117,11 @@ class Outcome:
         Why Stage III was (not) accepted.
     raw : object
         The library's own result object.
+    stage2_mu, final_mu : tuple of float
+        Least transmission angle over the crank turn per path, min(mu, pi - mu) [rad], of
+        the Stage II and of the final mechanism.
+    min_transmission_angle : float or None
+        The constraint mu_min applied [rad] (None: none, the paper's method).
     """
 
     adjustment: str
@@ -132,6 +140,9 @@ class Outcome:
     refined: bool
     stage3_message: str
     raw: Any
+    stage2_mu: tuple[float, ...] = ()
+    final_mu: tuple[float, ...] = ()
+    min_transmission_angle: float | None = None
 
     @property
     def e_total(self) -> float:
@@ -190,6 +201,7 @@ def _outcome(design: SynthDesign, res: Any) -> Outcome:
     stage2 = tuple(res.stage2_mechanism.fourbars())
     loci, circles = _loci_of_c(design, stage2)
     sec = res.seconds
+    mu = res.transmission_angle_min
     return Outcome(
         adjustment=res.adjustment.value, S=float(res.S), f=float(res.f),
         seconds=(float(sec["stage1"]), float(sec["stage2"]),
@@ -198,7 +210,10 @@ def _outcome(design: SynthDesign, res: Any) -> Outcome:
         final=final, stage2_errors=_stage_errors(res.errors["stage2"]),
         final_errors=_stage_errors(res.errors["stage3" if refined else "stage2"]),
         loci=loci, circles=circles, dropped=dropped, types=types, refined=refined,
-        stage3_message=str(res.stage3_message), raw=res)
+        stage3_message=str(res.stage3_message), raw=res,
+        stage2_mu=tuple(float(v) for v in mu["stage2"]),
+        final_mu=tuple(float(v) for v in mu["stage3" if refined else "stage2"]),
+        min_transmission_angle=design.stage2.min_transmission_angle)
 
 
 def _loci_of_c(design: SynthDesign, fbs: Sequence[FourBar]
@@ -306,11 +321,15 @@ def _mechanism_json(fbs: Sequence[FourBar], adjustment: str, scale: float,
     }
 
 
-def _errors_json(design: SynthDesign, errs: Sequence[StageErrors]) -> list[dict[str, Any]]:
+def _errors_json(design: SynthDesign, errs: Sequence[StageErrors],
+                 mu: Sequence[float] = ()) -> list[dict[str, Any]]:
+    """Per-path errors (file unit) and least transmission angle [deg] (null if unknown)."""
     s = design.scale
+    mus: list[float | None] = [_finite(math.degrees(v)) for v in mu] or [None] * len(errs)
     return [{"name": p.name, "e_max": e.e_max / s, "e_path": e.e_path / s,
-             "e_max_printed": e.e_max_printed / s, "e_path_printed": e.e_path_printed / s}
-            for p, e in zip(design.paths, errs, strict=True)]
+             "e_max_printed": e.e_max_printed / s, "e_path_printed": e.e_path_printed / s,
+             "transmission_angle_min_deg": a}
+            for p, e, a in zip(design.paths, errs, mus, strict=True)]
 
 
 def outcome_json(design: SynthDesign, out: Outcome) -> dict[str, Any]:
@@ -323,14 +342,17 @@ def outcome_json(design: SynthDesign, out: Outcome) -> dict[str, Any]:
         "length_unit": design.length_unit,
         "units": {"length": design.length_unit, "S": f"{design.length_unit}^2",
                   "f": f"{design.length_unit}^2", "angle": "rad", "time": "s"},
-        "paths": _errors_json(design, out.final_errors),
+        "paths": _errors_json(design, out.final_errors, out.final_mu),
         "e_total": out.e_total / s,
         "stage1": {"S": out.S / s2, "seconds": t1, "candidates": out.candidates},
         "stage2": {"f": out.f / s2, "seconds": t2,
-                   "paths": _errors_json(design, out.stage2_errors),
+                   "min_transmission_angle_deg": (
+                       None if out.min_transmission_angle is None
+                       else math.degrees(out.min_transmission_angle)),
+                   "paths": _errors_json(design, out.stage2_errors, out.stage2_mu),
                    "e_total": sum(e.e_path for e in out.stage2_errors) / s},
         "stage3": ({"seconds": t3, "objective": design.stage3.objective,
-                    "paths": _errors_json(design, out.final_errors),
+                    "paths": _errors_json(design, out.final_errors, out.final_mu),
                     "e_total": out.e_total / s} if out.refined else None),
         "mechanism": _mechanism_json(out.final, out.adjustment, s, design.length_unit),
         "stage2_mechanism": _mechanism_json(out.stage2, out.adjustment, s,
@@ -426,11 +448,15 @@ def outcome_table(design: SynthDesign, out: Outcome) -> str:
         else [])
     row("E_total stage II", [_fmt(sum(e.e_path for e in e2) / s)],
         [_fmt(rec.e_total)] if rec is not None and rec.e_total is not None else [])
+    row("min transmission angle stage II [deg]",
+        [_fmt(math.degrees(v), 2) for v in out.stage2_mu], [])
     if out.refined:
         mechanism_rows(out.final, " final", None)
         row("E_max final", [_fmt(e.e_max / s) for e in ef], [])
         row("E_path final", [_fmt(e.e_path / s) for e in ef], [])
         row("E_total final", [_fmt(out.e_total / s)], [])
+        row("min transmission angle final [deg]",
+            [_fmt(math.degrees(v), 2) for v in out.final_mu], [])
     row("stage I candidates", [str(out.candidates)],
         [str(rec.candidates)] if rec is not None and rec.candidates is not None else [])
     t1, t2, t3 = out.seconds
@@ -449,6 +475,10 @@ def outcome_table(design: SynthDesign, out: Outcome) -> str:
     if out.dropped:
         lines.append("dropped: " + "; ".join(f"{d['stage']}: {d['count']} x {d['constraint']}"
                                              for d in out.dropped))
+    if out.min_transmission_angle is not None:
+        lo = math.degrees(out.min_transmission_angle)
+        lines.append(f"transmission angle kept within [{lo:.4g}, {180.0 - lo:.4g}] deg "
+                     "(stages II and III)")
     if out.refined:
         lines.append(f"stage III: {out.stage3_message}")
     if len(out.types) > 1:

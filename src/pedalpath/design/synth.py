@@ -25,6 +25,12 @@ Defaults where a key is absent (the paper gives settings only for its two exampl
 * ``stage2.l3_range``: 0.25 to 2 times the largest path diagonal (Example 1: [18, 143] cm
   against the paper's [20, 150]); ``stage2.l3_cells = 8``; ``stage2.beta_cells = 4``
   (both examples);
+* ``stage2.min_transmission_angle_deg``: absent, i.e. no limit (the paper sets none).  A
+  number in (0, 90) [deg] keeps the transmission angle mu (angle BCD, coupler to rocker)
+  within [mu_min, 180 - mu_min] over the whole crank turn on every path: Stage II drops the
+  candidates that leave it, Stage III keeps it as an inequality (designers commonly use
+  30-40 deg; Alt 1932, Uicker, Pennock & Shigley).  Converted to radians here, the only
+  angle in degrees besides ``tilt_deg``;
 * ``stage3.refine = true``, ``stage3.objective = "lsq"``, ``stage3.seed = 0``;
 * ``resample = 50`` per path (sec. 5.1), ``crank_direction = "either"`` (eq. (10)),
   ``select_by = "E_total"`` (sec. 4.2, used by ``adjustment = "auto"``).
@@ -177,11 +183,15 @@ class Stage2Spec:
         Coupler length search interval, constraint (15) upper bound l3_max [m].
     l3_cells, beta_cells : int
         Sub-intervals of l3 and of beta in [0, 2 pi) (constraint (16)).
+    min_transmission_angle : float or None
+        mu_min [rad] (the file's ``min_transmission_angle_deg`` converted): keep the
+        transmission angle within [mu_min, pi - mu_min] over the crank turn; None: no limit.
     """
 
     l3_range: tuple[float, float]
     l3_cells: int
     beta_cells: int
+    min_transmission_angle: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -514,8 +524,11 @@ def _read_stage2(t: Table, scale: float, unit: str, paths: tuple[PathSpec, ...])
     if l3_cells * beta_cells > MAX_CELLS:
         raise DesignError(f"{t.key('l3_cells')}: {l3_cells} x {beta_cells} beta cells; "
                           f"expected at most {MAX_CELLS} in all", field=t.key("l3_cells"))
+    mu_deg = t.get_float("min_transmission_angle_deg", None, min=0, max=90,
+                         min_inclusive=False, max_inclusive=False, unit="deg")
     t.finish()
-    return Stage2Spec(l3_range=l3_range, l3_cells=l3_cells, beta_cells=beta_cells)
+    return Stage2Spec(l3_range=l3_range, l3_cells=l3_cells, beta_cells=beta_cells,
+                      min_transmission_angle=None if mu_deg is None else math.radians(mu_deg))
 
 
 def _read_stage3(t: Table) -> Stage3Spec:
@@ -587,5 +600,5 @@ def build_settings(design: SynthDesign) -> Any:
         l2_max=s1.l2_max, l3_range=s2.l3_range, l3_cells=s2.l3_cells,
         beta_cells=s2.beta_cells, resample=design.resample or None,
         dyad_cases=DYAD_CASES[s1.dyad], crank_sense=CRANK_DIRECTIONS[design.crank_direction],
-        select_by=design.select_by,
+        select_by=design.select_by, min_transmission_angle=s2.min_transmission_angle,
     )

@@ -21,12 +21,29 @@ are then polished by one joint nonlinear least-squares problem over (l3, beta, c
 parameters), which has the same minimum as the paper's nested formulation.  Constraints
 (15)-(18) and Grashof's crank-rocker condition on every path are checked on every cell's point.
 
+Optionally (beyond the paper, which sets no such limit) the transmission angle mu = angle BCD
+must stay in [mu_min, pi - mu_min] over the whole crank turn on every path.  By the law of
+cosines in triangle BCD, ``cos mu = (l3^2 + l4^2 - |BD|^2) / (2 l3 l4)`` with
+``|BD|^2 = l1^2 + l2^2 - 2 l1 l2 cos phi``; |BD| is extreme at phi = 0 and pi (crank along the
+ground line AD), so over a full turn of a crank-rocker mu runs between
+
+    cos mu(0)  = (l3^2 + l4^2 - (l1 - l2)^2) / (2 l3 l4)   (smallest mu),
+    cos mu(pi) = (l3^2 + l4^2 - (l1 + l2)^2) / (2 l3 l4)   (largest mu),
+
+and min over the turn of min(mu, pi - mu) = arccos(max(|cos mu(0)|, |cos mu(pi)|))
+(:func:`transmission_cosines`, :func:`min_transmission_angle`).
+
 References
 ----------
 C. P. Vilas, A. Ghosal, "Optimal synthesis of adjustable planar four-bar crank-rocker type
 mechanisms for approximate multi-path generation", secs. 3.1 and 3.3, eqs. (5)-(6), (14)-(25).
 W. Gander, G. H. Golub, R. Strebel, "Least-squares fitting of circles and ellipses", BIT 34
 (1994) 558-578, doi:10.1007/BF01934268.
+H. Alt, "Der Uebertragungswinkel und seine Bedeutung fuer das Konstruieren periodischer
+Getriebe", Werkstattstechnik 26 (1932) 61-64 (the transmission angle and its limit).
+J. J. Uicker, G. R. Pennock, J. E. Shigley, "Theory of Machines and Mechanisms", Oxford
+University Press, the four-bar's transmission angle (extremes at the crank's two positions
+along the ground line; mu_min of 30-40 deg is customary).
 """
 
 from __future__ import annotations
@@ -35,7 +52,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import OptimizeResult, least_squares
 
 from pedalpath.fourbar.stage1 import DyadCandidate
@@ -53,7 +70,63 @@ C_L4L1 = "l4 <= l2 or l1 <= l2 (eq. 17)"
 C_SWEEP = "rocker sweep >= pi (eq. 18)"
 C_GRASHOF = "not a Grashof crank-rocker"
 C_MODE = "assembly mode changes along a path"
-STAGE2_CONSTRAINTS = (C_L3, C_L4L1, C_SWEEP, C_GRASHOF, C_MODE)
+C_TRANSMISSION = "transmission angle outside [mu_min, pi - mu_min]"
+#: Every Stage II constraint, in check order (code k + 1 in :func:`check_constraints`).
+STAGE2_CONSTRAINTS = (C_L3, C_L4L1, C_SWEEP, C_GRASHOF, C_MODE, C_TRANSMISSION)
+
+
+def active_constraints(min_transmission_angle: float | None) -> tuple[str, ...]:
+    """The constraints checked (and reported) for a transmission-angle setting: the
+    paper's (15)-(18) and Grashof's always, :data:`C_TRANSMISSION` only when it is set."""
+    if min_transmission_angle is None:
+        return STAGE2_CONSTRAINTS[:-1]
+    return STAGE2_CONSTRAINTS
+
+
+def transmission_cosines(
+    l1: ArrayLike, l2: ArrayLike, l3: ArrayLike, l4: ArrayLike
+) -> tuple[FloatArray, FloatArray]:
+    """cos mu at the two crank positions along the ground line, phi = 0 and phi = pi.
+
+    ``cos mu = (l3^2 + l4^2 - |BD|^2) / (2 l3 l4)``, ``|BD| = l1 -+ l2`` (law of cosines in
+    triangle BCD; Uicker, Pennock & Shigley, transmission angle).  For a crank-rocker these are
+    the extremes of cos mu over the crank turn: ``cos mu(0) >= cos mu(phi) >= cos mu(pi)``.
+
+    Parameters
+    ----------
+    l1, l2, l3, l4 : array_like
+        Ground, crank, coupler and rocker lengths [m] (broadcast together).
+
+    Returns
+    -------
+    c0, cpi : ndarray
+        cos mu at phi = 0 (smallest mu) and at phi = pi (largest mu) [-].
+    """
+    a1, a2, a3, a4 = (np.asarray(v, dtype=float) for v in (l1, l2, l3, l4))
+    den = 2.0 * a3 * a4
+    c0 = (a3 * a3 + a4 * a4 - (a1 - a2) ** 2) / den  # |BD| = l1 - l2 at phi = 0
+    cpi = (a3 * a3 + a4 * a4 - (a1 + a2) ** 2) / den  # |BD| = l1 + l2 at phi = pi
+    return c0, cpi
+
+
+def min_transmission_angle(
+    l1: ArrayLike, l2: ArrayLike, l3: ArrayLike, l4: ArrayLike
+) -> FloatArray:
+    """Smallest deviation of the transmission angle from 0 or pi over a crank turn [rad].
+
+    ``min over phi of min(mu, pi - mu) = arccos(max(|cos mu(0)|, |cos mu(pi)|))``, from
+    :func:`transmission_cosines` (min(mu, pi - mu) is concave in mu, so it is least at an end
+    of mu's range).  In [0, pi/2]; NaN where the loop cannot close over the whole turn (not a
+    crank-rocker).
+
+    Parameters
+    ----------
+    l1, l2, l3, l4 : array_like
+        Ground, crank, coupler and rocker lengths [m].
+    """
+    c0, cpi = transmission_cosines(l1, l2, l3, l4)
+    c = np.maximum(np.abs(c0), np.abs(cpi))
+    return np.asarray(np.where(c <= 1.0 + 1e-12, np.arccos(np.minimum(c, 1.0)), np.nan))
 
 
 @dataclass(frozen=True)
@@ -284,6 +357,7 @@ def check_constraints(
     centers: NDArray[np.complex128],
     radii: FloatArray,
     l3_max: float,
+    min_transmission_angle: float | None = None,
 ) -> tuple[IntArray, FloatArray]:
     """First failing Stage II constraint per candidate (0 = feasible) and assembly modes.
 
@@ -301,6 +375,9 @@ def check_constraints(
         Rocker pivots D and rocker lengths l4 [m].
     l3_max : float
         Upper limit on l3, eq. (15) [m].
+    min_transmission_angle : float or None
+        mu_min [rad]: the transmission angle must stay in [mu_min, pi - mu_min] over the
+        whole crank turn on every path (beyond the paper); None: not checked.
 
     Returns
     -------
@@ -332,6 +409,10 @@ def check_constraints(
     side = np.sign(np.imag(np.conj(B[None] - centers[:, :, None]) * dc))  # cross(B-D, C-D)
     mode = np.where(side.sum(axis=2) >= 0, 1.0, -1.0)
     mark(np.any(np.any(side != mode[:, :, None], axis=2), axis=1), 5)
+    if min_transmission_angle is not None:
+        c0, cpi = transmission_cosines(l1, l2, l3, l4)  # extremes of cos mu over the turn
+        cmax = np.cos(min_transmission_angle)
+        mark(np.any((c0 > cmax) | (cpi < -cmax), axis=1), 6)  # |cos mu| <= cos mu_min
     return code, mode
 
 
@@ -378,12 +459,20 @@ def polish(
     centers: NDArray[np.complex128],
     radii: FloatArray,
     l3_bounds: tuple[float, float],
+    transmission: tuple[FloatArray, FloatArray, float] | None = None,
 ) -> OptimizeResult:
     """Joint least squares over (l3, beta, circle) from a sub-grid start.
 
     Minimizing jointly over the Stage II variables and the circle parameters has the same
     minimum as the paper's nested problem (SQP over (l3, beta) with a Gauss-Newton circle fit
     inside, eqs. (14), (21), (23), (25)).  ``l3`` is bounded to ``l3_bounds``.
+
+    ``transmission = (A, l2, mu_min)`` (crank pivot [m], crank lengths per path [m], limit
+    [rad]): where the plain polish ends outside the transmission-angle limit, it is redone
+    with penalty residuals ``rho min(g - margin, 0)`` on ``g = cos mu_min - cos mu(0)`` and
+    ``cos mu(pi) + cos mu_min`` per path (:func:`transmission_cosines`), so that it can end on
+    the limit instead of outside it (a feasible unconstrained optimum is kept as it is).  The
+    result's ``fit_cost`` is the circle-fit cost f alone.
     """
     m = B.shape[0]
     idx = structure.index(m)
@@ -411,7 +500,42 @@ def polish(
 
     res = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac")
     res.layout = (idx, counts)
-    return res
+    res.fit_cost = 2 * res.cost
+    if transmission is None:
+        return res
+    A, l2, mu_min = transmission
+    Az = A[0] + 1j * A[1]
+    cmax = float(np.cos(mu_min))
+    margin = 1e-3  # on cos mu: about 0.1 deg inside the limit at mu_min = 30 deg
+    rho = 10.0 * np.sqrt(B.size) * float(np.max(radii))  # penalty weight, length-scaled
+
+    def gvals(x: FloatArray) -> FloatArray:
+        l3x, _, cen, rad = unpack(x, m, structure)
+        c0, cpi = transmission_cosines(np.abs(cen - Az), l2, l3x, rad)
+        return np.concatenate([cmax - c0, cpi + cmax])  # |cos mu| <= cos mu_min at 0, pi
+
+    if np.all(gvals(res.x) >= 0):
+        return res  # the unconstrained optimum meets the limit
+
+    def penalty(x: FloatArray) -> FloatArray:
+        return np.asarray(rho * np.minimum(gvals(x) - margin, 0.0))
+
+    def fun_t(x: FloatArray) -> FloatArray:
+        return np.concatenate([_residuals(x, B, q, idx, counts)[0], penalty(x)])
+
+    def jac_t(x: FloatArray) -> FloatArray:
+        h = 1e-7 * np.maximum(1.0, np.abs(x))
+        Jp = np.empty((2 * m, x.size))
+        for k in range(x.size):  # central differences on the 2 m penalty rows
+            e = np.zeros_like(x)
+            e[k] = h[k]
+            Jp[:, k] = (penalty(x + e) - penalty(x - e)) / (2 * h[k])
+        return np.vstack([_residuals(x, B, q, idx, counts)[1], Jp])
+
+    rt = least_squares(fun_t, x0, jac=jac_t, bounds=(lo, hi), method="trf", x_scale="jac")
+    rt.layout = (idx, counts)
+    rt.fit_cost = float(np.sum(rt.fun[: B.size] ** 2))
+    return rt
 
 
 def unpack(
@@ -438,6 +562,7 @@ def run_stage2(
     subgrid: tuple[int, int] = (2, 6),
     n_polish: int = 6,
     progress: Callable[[str, int, int], None] | None = None,
+    min_transmission_angle: float | None = None,
 ) -> Stage2Result:
     """Stage II over every Stage I dyad (secs. 3.1, 3.3).
 
@@ -459,11 +584,16 @@ def run_stage2(
         Number of best (S + f) feasible cells polished by least squares.
     progress : callable, optional
         ``progress("stage2", done, total)``.
+    min_transmission_angle : float or None
+        mu_min [rad]: drop candidates whose transmission angle leaves [mu_min, pi - mu_min]
+        anywhere over the crank turn on any path (:data:`C_TRANSMISSION`); None (the
+        paper): no such constraint, and it is absent from ``dropped``.
 
     Returns
     -------
     Stage2Result
     """
+    mu_min = min_transmission_angle
     lo, hi = l3_range
     kl, kb = subgrid
     hl, hb = (hi - lo) / l3_cells, 2 * np.pi / beta_cells
@@ -474,7 +604,7 @@ def run_stage2(
     ncell = l3_cells * beta_cells
     cell_l3 = np.arange(L3.shape[0]) // kl
     cell_b = np.arange(L3.shape[1]) // kb
-    dropped = dict.fromkeys(STAGE2_CONSTRAINTS, 0)
+    dropped = dict.fromkeys(active_constraints(mu_min), 0)
     m = points.shape[0]
     # (feasible?, S+f, dyad, cell, l3 per path, beta per path); feasible ones sort first
     table: list[tuple[int, float, int, int, FloatArray, FloatArray]] = []
@@ -487,7 +617,7 @@ def run_stage2(
         W = Wl3 * np.exp(-1j * Wb)  # (G, m)
         C = B[None] + W[:, :, None] * q[None]  # Vilas & Ghosal eq. (6), (G, m, N)
         centers, radii, f = fit_circles(C, structure.fit)
-        code, _ = check_constraints(dyad.A, dyad.l2, B, C, Wl3, centers, radii, hi)
+        code, _ = check_constraints(dyad.A, dyad.l2, B, C, Wl3, centers, radii, hi, mu_min)
         for c in range(ncell):
             sel = np.flatnonzero(cells == c)
             if sel.size == 0:
@@ -523,14 +653,17 @@ def run_stage2(
         Cg = B[None] + (l3v * np.exp(-1j * betav))[None, :, None] * q[None]
         centers, radii, f = fit_circles(Cg, structure.fit)
         cij = divmod(c, beta_cells)
-        sol = _solution(dyad, B, q, l3v, betav, centers[0], radii[0], float(f[0]), cij, None, hi)
+        sol = _solution(dyad, B, q, l3v, betav, centers[0], radii[0], float(f[0]), cij, None, hi,
+                        mu_min)
         if polished < n_try:
             polished += 1
             if progress is not None:
                 progress("stage2", len(dyads) + min(polished, n_polish), len(dyads) + n_polish)
-            res = polish(B, q, structure, l3v, betav, centers[0], radii[0], (lo, hi))
+            res = polish(B, q, structure, l3v, betav, centers[0], radii[0], (lo, hi),
+                         None if mu_min is None else (dyad.A, dyad.l2, mu_min))
             l3p, betap, cenp, radp = unpack(res.x, m, structure)
-            better = _solution(dyad, B, q, l3p, betap, cenp, radp, 2 * res.cost, cij, res, hi)
+            better = _solution(dyad, B, q, l3p, betap, cenp, radp, res.fit_cost, cij, res, hi,
+                               mu_min)
             if better is not None and (sol is None or better.f <= sol.f):
                 sol = better
         if sol is not None:
@@ -626,11 +759,13 @@ def _solution(
     cell_ij: tuple[int, int],
     res: OptimizeResult | None,
     l3_max: float,
+    min_transmission_angle: float | None = None,
 ) -> DrivenSolution | None:
     """A checked :class:`DrivenSolution`, or None where a constraint fails."""
     C = B + (l3 * np.exp(-1j * beta))[:, None] * q  # Vilas & Ghosal eq. (6)
     code, mode = check_constraints(
-        dyad.A, dyad.l2, B, C[None], l3[None], centers[None], radii[None], l3_max
+        dyad.A, dyad.l2, B, C[None], l3[None], centers[None], radii[None], l3_max,
+        min_transmission_angle,
     )
     if code[0] != 0:
         return None

@@ -14,7 +14,12 @@ Levenberg-Marquardt whose crank-angle block is eliminated by a Schur complement 
 residual depends on its own crank angle only), so an iteration costs an ``n_par x n_par``
 solve.  Constraints kept: Grashof crank-rocker with the
 crank shortest on every path (as smooth inequalities), l5 < l5_max, l2 < l2_max, l3 <= l3_max,
-A inside the Stage I box; the rocker sweep (eq. 18) is checked on the result.
+A inside the Stage I box, and optionally (beyond the paper) the transmission angle within
+[mu_min, pi - mu_min] over the whole crank turn on every path, as the two smooth closed-form
+inequalities ``cos mu_min - cos mu(0) >= 0`` and ``cos mu(pi) + cos mu_min >= 0``
+(:func:`pedalpath.fourbar.stage2.transmission_cosines`: for a crank-rocker the extremes of
+mu are at the crank angles phi = 0 and pi from the ground line); the rocker sweep (eq. 18)
+is checked on the result.
 
 References
 ----------
@@ -30,6 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import OptimizeResult
+
+from pedalpath.fourbar.stage2 import transmission_cosines
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -212,12 +219,17 @@ def inequalities(
     l5_max: float | None,
     l2_max: float | None,
     l3_max: float | None,
+    min_transmission_angle: float | None = None,
 ) -> FloatArray:
-    """Smooth constraint values g >= 0: Grashof crank-rocker per path and the length limits.
+    """Smooth constraint values g >= 0: Grashof crank-rocker per path, the length limits and
+    (when ``min_transmission_angle`` = mu_min [rad] is set) the transmission angle.
 
     The crank-rocker condition ``l2 + l_max < sum of the other two`` with l2 the shortest is
     written as ``l2 < l_k`` and ``l1 + l3 + l4 - 2 l_k - l2 > 0`` for every k in (l1, l3, l4),
-    which together are equivalent and smooth.
+    which together are equivalent and smooth.  The transmission angle stays in
+    [mu_min, pi - mu_min] over the turn iff ``cos mu_min - cos mu(0) >= 0`` and
+    ``cos mu(pi) + cos mu_min >= 0`` on every path (law of cosines in triangle BCD at the
+    crank's two positions along the ground line; Uicker, Pennock & Shigley).
     """
     l1 = np.hypot(mech.D[:, 0] - mech.A[0], mech.D[:, 1] - mech.A[1])
     links = np.stack([l1, mech.l3, mech.l4])
@@ -229,6 +241,10 @@ def inequalities(
         g.append(l2_max - mech.l2)
     if l3_max is not None:
         g.append(l3_max - mech.l3)
+    if min_transmission_angle is not None:
+        c0, cpi = transmission_cosines(l1, mech.l2, mech.l3, mech.l4)  # mu at phi = 0, pi
+        cmax = np.cos(min_transmission_angle)
+        g += [cmax - c0, cpi + cmax]  # |cos mu| <= cos mu_min over the whole turn
     return np.concatenate(g)
 
 
@@ -268,6 +284,7 @@ def refine(
     l5_max: float | None = None,
     l2_max: float | None = None,
     l3_max: float | None = None,
+    min_transmission_angle: float | None = None,
 ) -> RefineResult:
     """Joint refinement of all parameters on the distance of the points to the curves.
 
@@ -285,6 +302,9 @@ def refine(
         Bounds on A [m].
     l5_max, l2_max, l3_max : float, optional
         Length limits [m].
+    min_transmission_angle : float, optional
+        mu_min [rad]: keep the transmission angle in [mu_min, pi - mu_min] over the whole
+        crank turn on every path (see :func:`inequalities`); None: no such constraint.
 
     Returns
     -------
@@ -310,6 +330,7 @@ def refine(
         None if l5_max is None else l5_max / L,
         None if l2_max is None else l2_max / L,
         None if l3_max is None else l3_max / L,
+        min_transmission_angle,
     )
     rho, margin = 100.0, 1e-3  # penalty weight and margin on the normalized inequalities
 
@@ -370,7 +391,7 @@ def refine(
         out.A * L, out.l2 * L, out.l3 * L, out.l4 * L, out.l5 * L, np.mod(out.beta, 2 * np.pi),
         out.D * L, out.mode,
     )
-    g_end = inequalities(out, l5_max, l2_max, l3_max)
+    g_end = inequalities(out, l5_max, l2_max, l3_max, min_transmission_angle)
     e_end = point_errors(out, points, exact=True) / L
     o_end = obj(e_end)
     if not np.all(g_end > 0):

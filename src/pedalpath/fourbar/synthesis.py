@@ -11,6 +11,14 @@ traces every given path after adjusting one parameter (the :class:`Adjustment`):
 * Stage III (:mod:`pedalpath.fourbar.stage3`, beyond the paper): joint refinement of all
   parameters on the true distance of the points to the traced coupler curves.
 
+Transmission angle (beyond the paper, which sets no limit on it): every result reports, per
+path and stage, the least transmission angle over the crank turn, min(mu, pi - mu) with mu the
+angle BCD (:func:`pedalpath.fourbar.stage2.min_transmission_angle`, closed form at the crank
+angles 0 and pi from the ground line).  ``SynthesisSettings.min_transmission_angle = mu_min``
+makes it a constraint: Stage II drops candidates with mu outside [mu_min, pi - mu_min]
+anywhere on any path (named in the drop report), Stage III keeps it as a smooth inequality.
+Designers commonly ask for mu_min = 30-40 deg (Alt 1932; Uicker, Pennock & Shigley).
+
 Errors are eqs. (30)-(32): "printed" with the paper's 100 crank positions, "exact" as the
 distance to the continuous curve; both are measured on the paths as given (before resampling,
 the paper's N_r points).
@@ -140,6 +148,11 @@ class SynthesisSettings:
         optima at other pivots, up to this many; the best refined result is kept.
     select_by : {"E_total", "f"}
         Criterion across adjustment types for ``adjustment="auto"`` (sec. 4.2).
+    min_transmission_angle : float or None
+        mu_min in (0, pi/2) [rad]: keep the transmission angle (angle BCD) within
+        [mu_min, pi - mu_min] over the whole crank turn on every path, in Stage II (a
+        dropping constraint) and Stage III (an inequality).  None (default): the paper's
+        method, no such constraint.
     """
 
     box: tuple[float, float, float, float] = (-1.0, 1.0, -1.0, 1.0)
@@ -161,6 +174,7 @@ class SynthesisSettings:
     stage2_polish: int = 6
     stage3_starts: int = 3
     select_by: str = "E_total"
+    min_transmission_angle: float | None = None
 
     def __post_init__(self) -> None:
         box = _pair(self.box, "box", 4)
@@ -194,6 +208,15 @@ class SynthesisSettings:
             raise DesignError(f"crank_sense: {self.crank_sense!r}; expected -1, 0 or +1")
         if self.select_by not in ("E_total", "f"):
             raise DesignError(f"select_by: {self.select_by!r}; expected 'E_total' or 'f'")
+        mu = self.min_transmission_angle
+        if mu is not None and not (
+            isinstance(mu, int | float | np.floating) and not isinstance(mu, bool)
+            and np.isfinite(mu) and 0 < mu < np.pi / 2
+        ):
+            raise DesignError(
+                f"min_transmission_angle: {mu!r}; expected None or an angle in (0, pi/2) [rad]",
+                field="min_transmission_angle",
+            )
 
     @classmethod
     def vilas_example1(cls, **changes: Any) -> SynthesisSettings:
@@ -281,6 +304,14 @@ class Mechanism:
             )
             for i in range(self.l2.size)
         ]
+
+    def min_transmission_angle(self) -> FloatArray:
+        """Least transmission angle over the crank turn per path, min(mu, pi - mu) [rad].
+
+        Closed form at the crank angles 0 and pi from the ground line
+        (:func:`pedalpath.fourbar.stage2.min_transmission_angle`); shape (m,).
+        """
+        return s2.min_transmission_angle(self.l1, self.l2, self.l3, self.l4)
 
 
 @dataclass(frozen=True)
@@ -374,6 +405,10 @@ class SynthesisResult:
     raw : dict
         Raw optimizer results (``"stage1"``: SLSQP of the chosen pivot, ``"stage2"``: the
         least-squares polish, ``"stage3"``: tuple of solver results).
+    transmission_angle_min : dict
+        ``"stage2"`` / ``"stage3"`` (the keys of ``errors``) -> ndarray, shape (m,): least
+        transmission angle over the crank turn per path, min(mu, pi - mu) [rad], of that
+        stage's mechanism (``"stage3"``: the final one, as for ``errors``).
     """
 
     adjustment: Adjustment
@@ -389,6 +424,7 @@ class SynthesisResult:
     seconds: dict[str, float]
     stage3_message: str
     raw: dict[str, Any] = field(default_factory=dict)
+    transmission_angle_min: dict[str, FloatArray] = field(default_factory=dict)
 
     def fourbars(self) -> list[FourBar]:
         """One FourBar per path of the final mechanism."""
@@ -538,10 +574,13 @@ def synthesize(
                 pts, r1.candidates, adj.structure, l3_range=settings.l3_range,
                 l3_cells=settings.l3_cells, beta_cells=settings.beta_cells,
                 subgrid=settings.stage2_subgrid, n_polish=settings.stage2_polish,
-                progress=progress,
+                progress=progress, min_transmission_angle=settings.min_transmission_angle,
             )
         else:
-            r2 = s2.Stage2Result(None, (), 0, dict.fromkeys(s2.STAGE2_CONSTRAINTS, 0))
+            r2 = s2.Stage2Result(
+                None, (), 0,
+                dict.fromkeys(s2.active_constraints(settings.min_transmission_angle), 0),
+            )
         t2 = time.perf_counter()
         seconds["stage2"] += t2 - t1
         solutions[adj] = r2.solutions
@@ -569,11 +608,16 @@ def synthesize(
         )
     passed = [o for o in outcomes if o[0].passed]
     if not passed:
+        mu = settings.min_transmission_angle
         raise DesignError(
             "no candidate passed: "
             + " | ".join(
                 f"{o[0].adjustment.value}: {o[0].constraints.describe()}" for o in outcomes
             )
+            + ("" if mu is None else
+               f" (min_transmission_angle = {mu:.6g} rad = {np.degrees(mu):.4g} deg; expected "
+               "a limit some candidate can meet, or None)"),
+            field="min_transmission_angle" if mu is not None else None,
         )
     key = (lambda o: o[0].e_total_exact) if settings.select_by == "E_total" else (
         lambda o: o[0].f
@@ -597,7 +641,7 @@ def synthesize(
                 starts.append(sol)
         kw: dict[str, Any] = dict(
             box=settings.box, l5_max=settings.l5_max, l2_max=settings.l2_max,
-            l3_max=settings.l3_range[1],
+            l3_max=settings.l3_range[1], min_transmission_angle=settings.min_transmission_angle,
         )
         arrs = [
             s3.MechanismArrays(
@@ -625,6 +669,9 @@ def synthesize(
         errors["stage3"] = stage_errors(final, given, settings.error_samples)
         if progress is not None:
             progress("stage3", 1, 1)
+    mu_report = {"stage2": mech2.min_transmission_angle()}
+    if "stage3" in errors:
+        mu_report["stage3"] = final.min_transmission_angle()
     return SynthesisResult(
         adjustment=summary.adjustment,
         mechanism=final,
@@ -639,4 +686,5 @@ def synthesize(
         seconds=seconds,
         stage3_message=msg,
         raw=raw,
+        transmission_angle_min=mu_report,
     )
