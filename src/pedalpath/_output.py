@@ -17,6 +17,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
+from pedalpath.exceptions import DesignError
+
 
 def _default_mode() -> int:
     """``0666`` less the process umask: the mode ``open()`` would have given a new file."""
@@ -85,7 +87,33 @@ class OutputDir:
         return done
 
     def __exit__(self, exc_type: object, exc: object, tb: object) -> None:
-        if exc_type is None:
-            self.commit()
-        if self._stage is not None:
-            shutil.rmtree(self._stage, ignore_errors=True)
+        try:
+            if exc_type is None:
+                self.commit()
+        finally:  # the staging folder goes, whether or not the commit succeeded
+            if self._stage is not None:
+                shutil.rmtree(self._stage, ignore_errors=True)
+
+
+def check_out_dir(out: str | None, option: str = "--out") -> None:
+    """Refuse an output folder that cannot be one, before any work is done.
+
+    Raises
+    ------
+    DesignError
+        ``out`` is empty, is an existing file, or lies under a file.
+    """
+    if out is None:
+        return
+    if not out.strip():
+        raise DesignError(f"{option}: {out!r} is empty; expected a folder name", field=option)
+    p = Path(out)
+    if p.exists() and not p.is_dir():
+        raise DesignError(f"{option}: {out} is a file; expected a folder (new or existing)",
+                          field=option)
+    for parent in p.absolute().parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise DesignError(f"{option}: {parent} is a file; expected {out} to lie in a "
+                                  "folder", field=option)
+            break

@@ -1085,8 +1085,7 @@ def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True)
     DesignError
         A design file or ``out_dir`` is unusable.  On any error nothing is written.
     """
-    from pedalpath._output import OutputDir
-    from pedalpath.cli.robot_check import check_out_dir
+    from pedalpath._output import OutputDir, check_out_dir
 
     check_out_dir(str(out_dir), "--out")
     t_all = time.perf_counter()

@@ -6,12 +6,16 @@ callable ``(args) -> int`` returning the exit status:
 
 * 0 success;
 * 1 a valid run whose verdict is negative (an invalid path, a missed target);
-* 2 a user error: one readable line on stderr, never a traceback.
+* 2 a user error: one readable line on stderr, never a traceback (a bad design file or
+  option, and any ``OSError``: a missing, unreadable or unwritable file, a full disk);
+* 130 interrupted (Ctrl-C), 141 stdout closed early (``pedalpath ... | head``): no
+  partial output file in either case.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -19,6 +23,7 @@ from pedalpath import __version__
 from pedalpath.exceptions import DesignError, SimulationError
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_USAGE = 0, 1, 2
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, as a shell reports `yes | head`
 
 
 class _Parser(argparse.ArgumentParser):
@@ -85,6 +90,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except IsADirectoryError as exc:
         sys.stderr.write(f"pedalpath: error: {exc.filename}: is a directory, expected a file\n")
         return EXIT_USAGE
+    except BrokenPipeError:  # the reader of stdout went away (`pedalpath ... | head`)
+        try:  # no second error when Python flushes stdout at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):  # stdout without a file descriptor (captured)
+            pass
+        return EXIT_BROKEN_PIPE
     except NotADirectoryError as exc:
         sys.stderr.write(f"pedalpath: error: {exc.filename}: a part of this path is a file, "
                          "expected a folder\n")

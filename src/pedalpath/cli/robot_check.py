@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path as FsPath
 from typing import Any, TextIO
 
+from pedalpath._output import check_out_dir
 from pedalpath.cli._export import (
     add_export_argument,
     export_check,
@@ -32,7 +33,6 @@ from pedalpath.cli._export import (
     formats_of,
 )
 from pedalpath.design.robot import RobotDesign, load_robot_design, path_bounds
-from pedalpath.exceptions import DesignError
 from pedalpath.robot.device import Device
 from pedalpath.robot.dimensioning import DeviceDimensions, dimension_device
 from pedalpath.robot.fourier import FourierOrderError, Theta4Fourier, choose_order
@@ -256,30 +256,6 @@ def _write_figures(o: CheckOutcome, folder: str, text: str, export: tuple[str, .
         if export:  # --export files, staged with the figures
             export_check(o, export, out, export_stem)
     return [str(p) for p in out.written]
-
-
-def check_out_dir(out: str | None, option: str = "--out") -> None:
-    """Refuse an output folder that cannot be one, before any work is done.
-
-    Raises
-    ------
-    DesignError
-        ``out`` is empty, is an existing file, or lies under a file.
-    """
-    if out is None:
-        return
-    if not out.strip():
-        raise DesignError(f"{option}: {out!r} is empty; expected a folder name", field=option)
-    p = FsPath(out)
-    if p.exists() and not p.is_dir():
-        raise DesignError(f"{option}: {out} is a file; expected a folder (new or existing)",
-                          field=option)
-    for parent in p.absolute().parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise DesignError(f"{option}: {parent} is a file; expected {out} to lie in a "
-                                  "folder", field=option)
-            break
 
 
 def _strict(v: Any) -> Any:

@@ -24,6 +24,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, TextIO
 
+from pedalpath._output import check_out_dir
 from pedalpath.design.safety import FaultDesign, load_fault_design
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.faults import (
@@ -184,19 +185,20 @@ def _write_outputs(o: FaultsOutcome, folder: str) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``robot faults`` (exit 0 all pass, 1 some scenario fails)."""
+    check_out_dir(args.out)
     design = load_fault_design(args.file)
     progress = None
     if sys.stderr.isatty() and not args.json:
         def progress(name: str) -> None:
             sys.stderr.write(f"  running {name} ...\r")
     o = run_faults(design, progress)
-    if args.out:
+    if args.out is not None:
         _write_outputs(o, args.out)
     if args.json:
         sys.stdout.write(json.dumps(to_json(o), indent=2) + "\n")
     else:
         _print(o, sys.stdout)
-        if args.out:
+        if args.out is not None:
             sys.stdout.write(f"figures written to {args.out}\n")
     return 0 if o.passed else 1
 

@@ -30,7 +30,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path as FsPath
 from typing import Any, TextIO
 
-from pedalpath._output import OutputDir
+from pedalpath._output import OutputDir, check_out_dir
 from pedalpath.cli._export import add_export_argument, export_names, formats_of
 from pedalpath.design.simulate import SimulationDesign, load_simulation_design
 from pedalpath.exceptions import DesignError
@@ -304,6 +304,7 @@ def _write_figures(o: SimulationOutcome, out: OutputDir) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``robot simulate`` (exit 0: targets met, 1: a target missed)."""
+    check_out_dir(args.out)
     export = formats_of(getattr(args, "export", None))
     design = load_simulation_design(args.file)
     if args.cycles is not None:
@@ -320,13 +321,13 @@ def run(args: argparse.Namespace) -> int:
 
         o = run_simulation(design, progress)
     stem = FsPath(args.file).stem
-    if args.out or export:
-        _write_outputs(o, args.out or None, export, stem)
+    if args.out is not None or export:
+        _write_outputs(o, args.out, export, stem)
     if args.json:
         sys.stdout.write(json.dumps(to_json(o), indent=2) + "\n")
     else:
         _print(o, sys.stdout)
-        if args.out:
+        if args.out is not None:
             sys.stdout.write(f"figures written to {args.out}\n")
         if export:
             sys.stdout.write(f"exported to {args.out or '.'}: "

@@ -33,7 +33,7 @@ from typing import Any, TextIO
 import numpy as np
 from numpy.typing import NDArray
 
-from pedalpath._output import OutputDir
+from pedalpath._output import OutputDir, check_out_dir
 from pedalpath.cli._export import add_export_argument, export_names, formats_of
 from pedalpath.design.synth import (
     DRIVING_SIDE,
@@ -583,9 +583,10 @@ def run(args: argparse.Namespace, stdout: TextIO | None = None,
     """Run ``pedalpath synth``; returns the exit status (DesignError for user errors)."""
     stdout = stdout if stdout is not None else sys.stdout
     stderr = stderr if stderr is not None else sys.stderr
-    if args.gif and not args.out:
+    if args.gif and args.out is None:
         raise DesignError("--gif: given without --out; expected --out DIR to write the GIF "
                           "into", field="--gif")
+    check_out_dir(args.out)
     export = formats_of(getattr(args, "export", None))
     design = load_synth_design(args.file)
     design = design.with_overrides(refine=False if args.no_refine else None,
@@ -594,8 +595,8 @@ def run(args: argparse.Namespace, stdout: TextIO | None = None,
         out = run_design(design, bars)
     doc = outcome_json(design, out)
     stem = FsPath(args.file).stem
-    if args.out or export:
-        write_outputs(design, out, doc, args.out or None, gif=args.gif, export=export,
+    if args.out is not None or export:
+        write_outputs(design, out, doc, args.out, gif=args.gif, export=export,
                       stem=stem)
     if args.json:
         stdout.write(json.dumps(doc) + "\n")

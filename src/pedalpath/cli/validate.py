@@ -33,7 +33,7 @@ SIMULATION_TABLES = ("masses", "user", "controller", "simulation")
 
 
 def detect_kind(data: dict[str, Any], name: str = "design") -> str:
-    """``"synth"``, ``"robot"`` or ``"simulate"`` from the top-level keys of a design.
+    """``"synth"``, ``"robot"``, ``"simulate"`` or ``"faults"`` from the top-level keys.
 
     Raises
     ------
@@ -49,6 +49,8 @@ def detect_kind(data: dict[str, Any], name: str = "design") -> str:
     if synth:
         return "synth"
     if robot:
+        if "safety" in data:
+            return "faults"
         return "simulate" if any(k in data for k in SIMULATION_TABLES) else "robot"
     raise DesignError(f"{name}: neither [[paths]] nor [path]; expected a synthesis design "
                       "([[paths]] tables and adjustment) or a robot design (a [path] table); "
@@ -64,7 +66,8 @@ class ValidationSummary(dict[str, Any]):
         if self["kind"] == "synth":
             n = self["paths"]
             return f"{f}: valid synth design ({n} path{'s' * (n != 1)}, {unit})"
-        what = "robot simulation design" if self["kind"] == "simulate" else "robot design"
+        what = {"simulate": "robot simulation design",
+                "faults": "robot fault design"}.get(self["kind"], "robot design")
         dev = "device given" if self["device_given"] else "crank arms to be dimensioned"
         return (f"{f}: valid {what} (path {self['path_name']!r}, {self['path_points']} "
                 f"points, {unit}, {dev})")
@@ -98,7 +101,11 @@ def validate_file(filename: str | os.PathLike[str]) -> ValidationSummary:
                    adjustment=sd.adjustment,
                    points_per_path=int(sd.paths[0].points.shape[0]))
         return out
-    if kind == "simulate":
+    if kind == "faults":
+        from pedalpath.design.safety import parse_fault_design
+
+        robot = parse_fault_design(data, base_dir=base, source=name).simulation.robot
+    elif kind == "simulate":
         from pedalpath.design.simulate import parse_simulation_design
 
         robot = parse_simulation_design(data, base_dir=base, source=name).robot

@@ -47,7 +47,8 @@ def load_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
     size = p.stat().st_size
     if size > MAX_FILE_BYTES:
         raise DesignError(f"{p}: {size} bytes; expected a design file under {MAX_FILE_BYTES} bytes")
-    raw = p.read_bytes()
+    with open(p, "rb") as fh:  # never more than the limit (a device such as /dev/zero)
+        raw = fh.read(MAX_FILE_BYTES + 1)
     if len(raw) > MAX_FILE_BYTES:  # grew since stat, or a device file
         raise DesignError(f"{p}: over {MAX_FILE_BYTES} bytes; expected a smaller design file")
     try:
@@ -67,7 +68,7 @@ def load_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
 
 
 def _prescan(raw: bytes) -> None:
-    """Refuse a key holding far more than MAX_POINTS pairs before the (slow) TOML parse.
+    """Refuse a key holding more than MAX_POINTS pairs before the (slow) TOML parse.
 
     A cheap guard for huge files: the ``[`` between one key (or table header) and the next
     are counted; a list of N pairs has N + 1 of them.  Only a count above the limit raises,
@@ -132,6 +133,11 @@ class Table:
                                   field=self.key(name))
             return default
         return self.data[name]
+
+    def get_raw(self, name: str, default: Any = None) -> Any:
+        """The value of ``name`` as parsed (marked as read), for shapes no typed getter
+        covers (``stage1.box``, the ``[paper]`` lists); the caller checks it."""
+        return self._raw(name, default)
 
     # -- typed getters ---------------------------------------------------------------------
     def get_str(self, name: str, default: Any = _REQUIRED,
@@ -354,14 +360,21 @@ def parse_path(
             if kind_ == "pair":
                 a, b = table.get_pair(key)
                 too_big(key, (a, b))
+                if key == "axes" and not (a > 0 and b > 0):
+                    raise DesignError(f"{table.key(key)}: [{a:g}, {b:g}]; expected two "
+                                      "semi-axes > 0", field=table.key(key))
                 kwargs[key] = (a * scale, b * scale)
             elif kind_ == "length":
-                kwargs[key] = table.get_float(key) * scale
-                too_big(key, kwargs[key] / scale)
+                v = table.get_float(key)
+                too_big(key, v)
+                if key != "y0" and not v > 0:
+                    raise DesignError(f"{table.key(key)}: {v:g} is out of range; expected > 0",
+                                      field=table.key(key))
+                kwargs[key] = v * scale
             elif kind_ == "angle":
                 kwargs["tilt"] = math.radians(table.get_float(key, min=-360.0, max=360.0))
-            elif kind_ == "int":
-                kwargs[key] = table.get_int(key, min=3, max=MAX_POINTS)
+            elif kind_ == "int":  # the shape function checks its own minimum (n >= 4, ...)
+                kwargs[key] = table.get_int(key, min=1, max=MAX_POINTS)
             else:
                 kwargs[key] = table.get_float(key)
         func = getattr(P, shape)
@@ -372,6 +385,10 @@ def parse_path(
         try:
             path = func(name=name or shape, **kwargs)
         except DesignError as exc:
-            raise DesignError(f"{table.where}: {exc}", field=table.where) from None
+            msg, k = str(exc), exc.field
+            if k and msg.startswith(f"{k}: ") and table.has(k.split("[")[0]):
+                # a shape keyword ("n", "axes[0]") named as the file's key ("path.n")
+                raise DesignError(table.key(k) + msg[len(k):], field=table.key(k)) from None
+            raise DesignError(f"{table.where}: {msg}", field=table.where) from None
     table.finish()
     return path, resample

@@ -128,7 +128,7 @@ def parse_safety(t: Table | None) -> SafetySettings:
                                          d.unpowered_path_error * 1e3, min=0.0,
                                          min_inclusive=False, unit="mm") * 1e-3,
         standstill_time=t.get_float("standstill_time_s", d.standstill_time, min=0.0,
-                                    min_inclusive=False, unit="s"),
+                                    min_inclusive=False, max=600.0, unit="s"),
         balance=t.get_float("balance_tol", d.balance, min=0.0, min_inclusive=False),
     )
     rate = t.get_float("rate_hz", 2000.0, min=1000.0, max=1e6, unit="Hz")

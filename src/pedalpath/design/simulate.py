@@ -172,7 +172,7 @@ def _user(t: Table | None, base_dir: FsPath) -> UserSettings:
             peak_angle=t.get_float("peak_angle_deg", math.degrees(d.peak_angle), min=-360.0,
                                    max=720.0, unit="deg") * DEG,
             concentration=t.get_float("concentration", d.concentration, min=0.0,
-                                      min_inclusive=False),
+                                      min_inclusive=False, max=1000.0),
         )
     power = t.get_float("power_w", 300.0, min=0.0, min_inclusive=False, unit="W")
     cad = t.get_float("cadence_rpm", None, min=0.0, min_inclusive=False, unit="rpm")

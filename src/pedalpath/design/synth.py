@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pedalpath.design.common import SHAPES, Table, load_toml, parse_path
+from pedalpath.design.common import MAX_LENGTH_M, MAX_POINTS, SHAPES, Table, load_toml, parse_path
 from pedalpath.exceptions import DesignError
 from pedalpath.paths import Path
 from pedalpath.units import LENGTH_UNITS, length_scale
@@ -366,7 +366,7 @@ def _read_paths(tables: list[Table], scale: float,
     specs: list[PathSpec] = []
     for i, t in enumerate(tables):
         name = t.get_str("name", f"path {i + 1}")
-        resample = t.get_int("resample", DEFAULT_RESAMPLE, min=0)
+        resample = t.get_int("resample", DEFAULT_RESAMPLE, min=0, max=MAX_POINTS)
         if 0 < resample < 8:
             raise DesignError(f"{t.key('resample')}: {resample} is out of range; expected 0 "
                               "(use the given points) or an integer >= 8", field=t.key("resample"))
@@ -471,6 +471,9 @@ def _range(t: Table, name: str, default: tuple[float, float], scale: float, unit
     if positive and lo <= 0:
         raise DesignError(f"{t.key(name)}: [{lo:g}, {hi:g}] {unit}; expected lengths > 0",
                           field=t.key(name))
+    if max(abs(lo), abs(hi)) * scale > MAX_LENGTH_M:
+        raise DesignError(f"{t.key(name)}: [{lo:g}, {hi:g}] {unit}; expected magnitudes at most "
+                          f"{MAX_LENGTH_M / scale:g} {unit}", field=t.key(name))
     return lo * scale, hi * scale
 
 
@@ -507,8 +510,10 @@ def _read_stage1(t: Table, scale: float, unit: str, paths: tuple[PathSpec, ...])
                               f"most {MAX_CELLS} in all", field=t.key("cells"))
     s_max = t.get_float("s_max", DEFAULT_S_MAX_M2 / scale**2, min=0, min_inclusive=False,
                         unit=f"{unit}^2") * scale**2
-    l5_max = t.get_float("l5_max", None, min=0, min_inclusive=False, unit=unit)
-    l2_max = t.get_float("l2_max", None, min=0, min_inclusive=False, unit=unit)
+    l5_max = t.get_float("l5_max", None, min=0, min_inclusive=False, max=MAX_LENGTH_M / scale,
+                         unit=unit)
+    l2_max = t.get_float("l2_max", None, min=0, min_inclusive=False, max=MAX_LENGTH_M / scale,
+                         unit=unit)
     dyad = t.get_str("dyad", "both", choices=tuple(DYAD_CASES))
     t.finish()
     return Stage1Spec(x_range=xr, y_range=yr, cells=cells, s_max=s_max,
