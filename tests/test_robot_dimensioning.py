@@ -132,9 +132,18 @@ def test_programme_infeasible_bounds_raise() -> None:
 )
 def test_dimension_then_check_round_trips(cx: float, cz: float, a: float, b: float,
                                           tilt: float) -> None:
-    """Property: any reachable ellipse, once dimensioned for, touches all four boundaries."""
+    """Property: any reachable ellipse, once dimensioned for, touches all four boundaries.
+
+    A common crank axis within the default rod ratios does not exist for every path (a short
+    stroke can leave the two feasible pivot intervals apart, e.g. a 24 x 9 cm ellipse 41 cm
+    above the rail); dimensioning then says so, and separate axes must always work.
+    """
     path = ellipse(center=(cx, cz), axes=(a, b), tilt=math.radians(tilt), n=48)
-    dev = dimension_device(path, PG).device
+    try:
+        dev = dimension_device(path, PG).device
+    except DesignError as exc:
+        assert "admits no common crank axis" in str(exc)
+        dev = dimension_device(path, PG, bounds=DimensioningBounds(common_axis=False)).device
     rep = check_path(dev, path)
     np.testing.assert_allclose(rep.stroke_gaps, 0.0, atol=1e-9)
     assert set(rep.codes) <= {"simultaneous_contacts"}
