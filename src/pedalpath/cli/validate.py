@@ -3,12 +3,15 @@
 The design type is detected from the file's tables: a four-bar *synthesis* design has
 ``[[paths]]`` (or ``adjustment``); a *robot* design has a ``[path]`` table, and is a robot
 *simulation* design when it also has any of ``[masses]``, ``[user]``, ``[controller]``,
-``[simulation]``.  The matching schema reader (:mod:`pedalpath.design.synth`,
+``[simulation]``; a robot *programme* design (a workout programme, issue 4) has
+``[[programme]]`` tables in place of ``[path]`` (:func:`pedalpath.design.robot.
+parse_robot_programme`).  The matching schema reader (:mod:`pedalpath.design.synth`,
 :mod:`pedalpath.design.robot`, :mod:`pedalpath.design.simulate`) then reads it strictly —
 units converted, paths built, every key and range checked — but nothing is computed (no
 synthesis, no dimensioning, no simulation).
 
-Prints one line, e.g. ``FILE: valid synth design (3 paths, cm)``, and exits 0; a problem is
+Prints one line, e.g. ``FILE: valid synth design (3 paths, cm)`` or ``FILE: valid robot
+programme design (3 paths, cm)``, and exits 0; a problem is
 raised as :class:`~pedalpath.exceptions.DesignError` (the dispatcher prints it as one line
 and exits 2).  ``--json`` prints one JSON object instead.
 """
@@ -33,7 +36,8 @@ SIMULATION_TABLES = ("masses", "user", "controller", "simulation")
 
 
 def detect_kind(data: dict[str, Any], name: str = "design") -> str:
-    """``"synth"``, ``"robot"``, ``"simulate"`` or ``"faults"`` from the top-level keys.
+    """``"synth"``, ``"robot"``, ``"programme"``, ``"simulate"`` or ``"faults"`` from the
+    top-level keys.
 
     Raises
     ------
@@ -41,19 +45,23 @@ def detect_kind(data: dict[str, Any], name: str = "design") -> str:
         If the file has the marks of both types, or of neither.
     """
     synth = [k for k in ("paths", "adjustment") if k in data]
-    robot = "path" in data
+    robot = "path" in data or "programme" in data
     if synth and robot:
-        raise DesignError(f"{name}: has both [path] (robot design) and "
+        table = "[path]" if "path" in data else "[[programme]]"
+        raise DesignError(f"{name}: has both {table} (robot design) and "
                           f"{' and '.join(repr(k) for k in synth)} (synthesis design); expected "
                           "one design type per file", field="path")
     if synth:
         return "synth"
+    if "programme" in data:  # the reader refuses [path] or simulation tables beside it
+        return "programme"
     if robot:
         if "safety" in data:
             return "faults"
         return "simulate" if any(k in data for k in SIMULATION_TABLES) else "robot"
     raise DesignError(f"{name}: neither [[paths]] nor [path]; expected a synthesis design "
-                      "([[paths]] tables and adjustment) or a robot design (a [path] table); "
+                      "([[paths]] tables and adjustment) or a robot design (a [path] table, "
+                      "or [[programme]] tables for a workout programme); "
                       "see 'pedalpath new synth|robot'", field="paths")
 
 
@@ -63,9 +71,10 @@ class ValidationSummary(dict[str, Any]):
     def line(self) -> str:
         """The one-line verdict."""
         f, unit = self["file"], self["length_unit"]
-        if self["kind"] == "synth":
+        if self["kind"] in ("synth", "programme"):
             n = self["paths"]
-            return f"{f}: valid synth design ({n} path{'s' * (n != 1)}, {unit})"
+            what = "synth design" if self["kind"] == "synth" else "robot programme design"
+            return f"{f}: valid {what} ({n} path{'s' * (n != 1)}, {unit})"
         what = {"simulate": "robot simulation design",
                 "faults": "robot fault design"}.get(self["kind"], "robot design")
         dev = "device given" if self["device_given"] else "crank arms to be dimensioned"
@@ -81,7 +90,8 @@ def validate_file(filename: str | os.PathLike[str]) -> ValidationSummary:
     ValidationSummary
         Keys ``file``, ``kind`` (``"synth"``, ``"robot"`` or ``"simulate"``),
         ``length_unit``, ``title`` and, for synth, ``paths`` (count), ``adjustment``,
-        ``points_per_path``; for robot, ``path_name``, ``path_points``, ``device_given``.
+        ``points_per_path``; for robot, ``path_name``, ``path_points``, ``device_given``;
+        for programme, ``paths`` (count), ``path_names``, ``allow_shift``.
 
     Raises
     ------
@@ -100,6 +110,14 @@ def validate_file(filename: str | os.PathLike[str]) -> ValidationSummary:
         out.update(length_unit=sd.length_unit, title=sd.title, paths=len(sd.paths),
                    adjustment=sd.adjustment,
                    points_per_path=int(sd.paths[0].points.shape[0]))
+        return out
+    if kind == "programme":
+        from pedalpath.design.robot import parse_robot_programme
+
+        pd = parse_robot_programme(data, base_dir=base, source=name)
+        out.update(length_unit=pd.length_unit, title=pd.title, paths=len(pd.paths),
+                   path_names=[pd.path_name(k) for k in range(len(pd.paths))],
+                   allow_shift=pd.allow_shift)
         return out
     if kind == "faults":
         from pedalpath.design.safety import parse_fault_design
@@ -123,8 +141,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``validate`` on the dispatcher's sub-parsers."""
     p = sub.add_parser(
         "validate", help="check a design file without running it",
-        description="Check a design file (synth, robot or robot simulation, detected from "
-                    "its tables) with its schema reader, computing nothing.")
+        description="Check a design file (synth, robot, robot programme or robot simulation, "
+                    "detected from its tables) with its schema reader, computing nothing.")
     p.add_argument("file", metavar="FILE", help="the TOML design file")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object (file, kind, length_unit, counts)")

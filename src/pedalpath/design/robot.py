@@ -13,6 +13,9 @@ Layout::
     length_unit = "cm"                 # "m" | "cm" | "mm"
     [path]                             # exactly one of points / shape / csv
     shape = "ellipse"                  # + center, axes, tilt_deg, n
+    # ... or, in place of [path], a workout programme (issue 4):
+    [[programme]]                      # one table per path, the keys of [path]
+    [[programme]]
     [device]                           # optional
     rail_z = 0.0
     [device.pantograph]                # link_length, ratio, min_separation,
@@ -23,9 +26,19 @@ Layout::
     [device.differential]              # flywheel_inertia, damping, rotor_inertia, wheel_inertia
     [dimensioning]                     # only without cranks: rod_ratio_min, rod_ratio_max,
                                        # common_axis, sides = [1, 1], max_length,
-                                       # pantograph_link_length, pantograph_ratio, rail_z
+                                       # pantograph_link_length, pantograph_ratio, rail_z,
+                                       # allow_shift (programmes only, default true)
     [check]                            # samples, contact_tol, min_contact_separation_deg,
                                        # direction, fourier_tol, fourier_max_order
+
+A *programme* (``[[programme]]``, exactly one of it and ``[path]``) is a set
+of paths for one device (DeJong 2011 sec. 5.4.1: paths a device cannot follow
+"can be achieved by offline actuating the lengths of three of the four Crank
+Arm links").  Its ``[device]`` gives only the fixed part (``rail_z``,
+pantograph, differential); the crank arms are always dimensioned, per path, by
+:func:`pedalpath.robot.dimensioning.dimension_programme` (common crank axis;
+``allow_shift = true``: crank axis and rod 1 fixed, r1, r2, L2 adjusted and each
+path placed fore-aft; ``false``: all four lengths adjusted, paths kept put).
 
 Defaults: without ``[device.pantograph]`` an A-frame of 0.70 m links, ratio 1,
 rail at z = 0 (DESIGN.md feasibility figures); ``contact_tol`` 0.1 mm,
@@ -50,8 +63,12 @@ from pedalpath.units import LENGTH_UNITS, length_scale
 __all__ = [
     "CheckSettings",
     "RobotDesign",
+    "RobotProgramme",
+    "is_programme",
     "load_robot_design",
+    "load_robot_programme",
     "parse_robot_design",
+    "parse_robot_programme",
     "path_bounds",
 ]
 
@@ -260,21 +277,11 @@ def _check(t: Table | None, scale: float) -> CheckSettings:
     return out
 
 
-def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = ".",
-                       source: str = "") -> RobotDesign:
-    """Validate already-parsed TOML ``data`` (see :func:`load_robot_design`)."""
-    top = Table(data, "")
-    title = top.get_str("title", "")
-    unit = top.get_str("length_unit", choices=LENGTH_UNITS)
-    scale = length_scale(unit)
-    pt = top.get_table("path", required=True)
-    assert pt is not None
-    path, _ = parse_path(pt, scale, base_dir)
-    dev_t = top.get_table("device")
-    dim_t = top.get_table("dimensioning")
-    chk_t = top.get_table("check")
-    top.finish()
-
+def _fixed_part(dev_t: Table | None, dim_t: Table | None, scale: float, *,
+                programme: bool) -> tuple[Device | None, Pantograph, Differential, float,
+                                          DimensioningBounds, bool]:
+    """Read ``[device]`` and ``[dimensioning]``: (device or None, pantograph, differential,
+    rail_z, bounds, allow_shift).  For a programme the crank arms are never given."""
     device: Device | None = None
     if dev_t is not None:
         rail_z = dev_t.get_float("rail_z", 0.0, min=-_lmax(scale), max=_lmax(scale),
@@ -283,6 +290,12 @@ def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
         c1t, c2t = dev_t.get_table("crank1"), dev_t.get_table("crank2")
         diff = _differential(dev_t.get_table("differential"))
         dev_t.finish()
+        if programme and (c1t is not None or c2t is not None):
+            key = "device.crank1" if c1t is not None else "device.crank2"
+            raise DesignError(f"{key}: given with [[programme]]; expected no crank arms in a "
+                              "programme's [device] (they are dimensioned per path, DeJong "
+                              "sec. 5.4.1), only rail_z, [device.pantograph] and "
+                              "[device.differential]", field=key)
         if (c1t is None) != (c2t is None):
             missing = "device.crank2" if c2t is None else "device.crank1"
             raise DesignError(f"{missing}: missing; expected both crank arms, or neither "
@@ -302,7 +315,14 @@ def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
         pg.validate("dimensioning.pantograph")
         diff = Differential()
     bounds = _bounds(dim_t, scale)
+    allow_shift = True
     if dim_t is not None:
+        if programme:
+            allow_shift = dim_t.get_bool("allow_shift", True)
+            if not bounds.common_axis:
+                raise DesignError("dimensioning.common_axis: false; expected true (or no key): "
+                                  "a programme's crank arms always share the differential's "
+                                  "crank axis (DeJong Fig. 5)", field="dimensioning.common_axis")
         if dev_t is not None:
             for k in ("pantograph_link_length", "pantograph_ratio", "rail_z"):
                 if dim_t.has(k):
@@ -310,17 +330,152 @@ def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
                                       "[device] / [device.pantograph]", field=f"dimensioning.{k}")
         dim_t.finish()
     bounds.validate()
-    check = _check(chk_t, scale)
+    return device, pg, diff, rail_z, bounds, allow_shift
 
-    # the pantograph must reach the whole path (user error, not an invalid path)
+
+def _check_reach(path: Path, pg: Pantograph, rail_z: float, scale: float, unit: str,
+                 where: str) -> None:
+    """The pantograph must reach the whole path (a user error, not an invalid path)."""
     bx = path_bounds(path)
     zlo, zhi = bx[2], bx[3]
     top_z = rail_z + pg.ratio * pg.link_length
     if zlo <= rail_z or zhi > top_z:
         raise DesignError(
-            f"path: pedal heights [{zlo / scale:g}, {zhi / scale:g}] {unit} are out of the "
+            f"{where}: pedal heights [{zlo / scale:g}, {zhi / scale:g}] {unit} are out of the "
             f"pantograph's reach; expected heights in ({rail_z / scale:g}, {top_z / scale:g}] "
             f"{unit} (rail_z to rail_z + ratio * link_length)",
-            field="path",
+            field=where,
         )
+
+
+def is_programme(data: dict[str, Any]) -> bool:
+    """Whether parsed TOML ``data`` is a workout programme (has ``[[programme]]``)."""
+    return "programme" in data
+
+
+def _one_of_path_or_programme(data: dict[str, Any]) -> None:
+    if "path" in data and "programme" in data:
+        raise DesignError("path: given with [[programme]]; expected exactly one of [path] (one "
+                          "path) or [[programme]] (a workout programme of several paths)",
+                          field="path")
+
+
+def parse_robot_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = ".",
+                       source: str = "") -> RobotDesign:
+    """Validate already-parsed TOML ``data`` (see :func:`load_robot_design`).
+
+    Raises
+    ------
+    DesignError
+        Naming the key; also for a programme file (``[[programme]]``: read it with
+        :func:`parse_robot_programme`).
+    """
+    _one_of_path_or_programme(data)
+    if is_programme(data):
+        raise DesignError("programme: a workout programme ([[programme]]); expected one [path] "
+                          "here (robot simulate / faults take one path; robot check and "
+                          "validate read programmes)", field="programme")
+    top = Table(data, "")
+    title = top.get_str("title", "")
+    unit = top.get_str("length_unit", choices=LENGTH_UNITS)
+    scale = length_scale(unit)
+    pt = top.get_table("path", required=True)
+    assert pt is not None
+    path, _ = parse_path(pt, scale, base_dir)
+    dev_t = top.get_table("device")
+    dim_t = top.get_table("dimensioning")
+    chk_t = top.get_table("check")
+    top.finish()
+    device, pg, diff, rail_z, bounds, _ = _fixed_part(dev_t, dim_t, scale, programme=False)
+    check = _check(chk_t, scale)
+    _check_reach(path, pg, rail_z, scale, unit, "path")
     return RobotDesign(title, unit, scale, path, device, pg, rail_z, diff, bounds, check, source)
+
+
+@dataclass(frozen=True)
+class RobotProgramme:
+    """A validated robot programme file (``[[programme]]``), all SI.
+
+    Attributes
+    ----------
+    title : str
+    length_unit : str
+    scale : float
+        Metres per file unit.
+    paths : tuple of Path
+        The programme's pedal paths [m], in file order.
+    pantograph : Pantograph
+        Fixed for the whole programme.
+    rail_z : float
+        [m].
+    differential : Differential
+    bounds : DimensioningBounds
+        Rod-ratio bounds, sides and ``max_length`` for every path (common axis).
+    allow_shift : bool
+        :func:`pedalpath.robot.dimensioning.dimension_programme` ``allow_shift``.
+    check : CheckSettings
+    source : str
+    """
+
+    title: str
+    length_unit: str
+    scale: float
+    paths: tuple[Path, ...]
+    pantograph: Pantograph
+    rail_z: float
+    differential: Differential
+    bounds: DimensioningBounds
+    allow_shift: bool
+    check: CheckSettings
+    source: str = ""
+
+    def path_name(self, k: int) -> str:
+        """The name of path ``k`` (``programme[k]`` when the file gives none)."""
+        return self.paths[k].name or f"programme[{k}]"
+
+    def design_for(self, k: int, device: Device, shift_x: float = 0.0) -> RobotDesign:
+        """The single-path design of path ``k`` on ``device`` (its adjusted device), the path
+        placed fore-aft by ``shift_x`` [m] (``PathSetting.shift_x``)."""
+        path = self.paths[k]
+        if shift_x != 0.0:
+            path = path.translated(shift_x, 0.0)
+        return RobotDesign(self.title, self.length_unit, self.scale, path, device,
+                           self.pantograph, self.rail_z, self.differential, self.bounds,
+                           self.check, self.source)
+
+
+def load_robot_programme(filename: str | os.PathLike[str]) -> RobotProgramme:
+    """Read and validate a robot programme file (raises DesignError naming the key)."""
+    data = load_toml(filename)
+    return parse_robot_programme(data, base_dir=FsPath(filename).resolve().parent,
+                                 source=os.fspath(filename))
+
+
+def parse_robot_programme(data: dict[str, Any], base_dir: str | os.PathLike[str] = ".",
+                          source: str = "") -> RobotProgramme:
+    """Validate already-parsed TOML ``data`` of a programme file (``[[programme]]``).
+
+    Raises
+    ------
+    DesignError
+        Naming the key (``programme[i].axes``, ``programme[i]`` for a path the pantograph
+        cannot reach, ``path`` when ``[path]`` is given too).
+    """
+    _one_of_path_or_programme(data)
+    top = Table(data, "")
+    title = top.get_str("title", "")
+    unit = top.get_str("length_unit", choices=LENGTH_UNITS)
+    scale = length_scale(unit)
+    tables = top.get_tables("programme", required=True)
+    paths = tuple(parse_path(t, scale, base_dir)[0] for t in tables)
+    dev_t = top.get_table("device")
+    dim_t = top.get_table("dimensioning")
+    chk_t = top.get_table("check")
+    top.finish()
+    _, pg, diff, rail_z, bounds, allow_shift = _fixed_part(dev_t, dim_t, scale,
+                                                           programme=True)
+    check = _check(chk_t, scale)
+    for k, path in enumerate(paths):
+        _check_reach(path, pg, rail_z, scale, unit, f"programme[{k}]")
+    return RobotProgramme(title, unit, scale, paths, pg, rail_z, diff, bounds, allow_shift,
+                          check, source)
