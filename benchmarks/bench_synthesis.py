@@ -2,59 +2,89 @@
 
 Prints, all measured in this run on this machine:
 
-1. Example 1 (sec. 5.1, crank-length adjustment) with the paper's grids: seconds per stage and
-   E_max per path per stage (exact and with the paper's 100 crank positions), beside the
-   paper's printed E_max and its printed mechanism evaluated under the same metrics.
-2. The plain-scipy baseline (the paper's literal method: SLSQP from every cell midpoint, f
-   by a Gauss-Newton circle fit inside every evaluation), timed on a reduced grid and
-   extrapolated to the paper's grid (said so in the output), and the speed ratio.
-3. Example 2 (sec. 5.2) reconstructed from Table 1's Type I mechanism: recovery error for
+1. Example 1 (sec. 5.1, crank-length adjustment) **as shipped**: ``examples/vilas_example1.toml``
+   read by :func:`pedalpath.design.synth.load_synth_design` and synthesized by
+   :func:`pedalpath.cli.synth.run_design`, the code path of ``pedalpath synth
+   examples/vilas_example1.toml`` (12 + 8 given points per D, refined to 50 on the D itself,
+   ``refine_by = "shape"``), so every figure here is one a user sees.  Seconds of Stages I + II
+   and of Stage III (best of ``--repeats`` runs, after one warm-up), and E_max per path per
+   stage (exact and with the paper's 100 crank positions) beside the paper's printed E_max and
+   its printed mechanism evaluated under the same metrics on the same points.
+2. Sensitivity to the point placement the paper does not print: the same settings on a second
+   reading of sec. 5.1 (11 arc + 9 chord points, refined to 50 by an open cubic spline over the
+   point index), one row beside the shipped reading.
+3. The plain-scipy baseline (the paper's literal method: SLSQP from every cell midpoint, f by a
+   Gauss-Newton circle fit inside every evaluation) on the same inputs as row 1 (the shipped
+   example's 50-point paths and its settings): Stage I on every cell, Stage II on every
+   (l3, beta) cell of every Stage I pivot (``--baseline-pivots K``: on K pivots spread over
+   them, extrapolated and said so, for a quicker run), and the speed ratio.
+4. Example 2 (sec. 5.2) reconstructed from Table 1's Type I mechanism: recovery error for
    rocker-pivot synthesis and for ``adjustment="auto"``.
-4. Single-path synthesis of Example 1's path 3 (50 points) beside pylinkage's particle-swarm
-   optimizer on the same target and metric (pylinkage is a benchmark-only dependency).
+5. Single-path synthesis of the shipped Example 1's path 3 (50 points) beside pylinkage's
+   particle-swarm optimizer on the same target and metric (pylinkage is a benchmark-only
+   dependency).
 
-Run: ``python benchmarks/bench_synthesis.py`` (about a minute).
+Run: ``python benchmarks/bench_synthesis.py`` (about 50 s on an idle core, 90 s on a busy one;
+``--baseline-pivots 6`` saves about 25 s).
 """
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
+from pedalpath.cli.synth import Outcome, run_design
+from pedalpath.design.synth import SynthDesign, build_settings, load_synth_design
 from pedalpath.fourbar import stage1 as s1
 from pedalpath.fourbar import stage2 as s2
 from pedalpath.fourbar import stage3 as s3
 from pedalpath.fourbar.synthesis import (
     Adjustment,
     Mechanism,
+    SynthesisResult,
     SynthesisSettings,
     stage_errors,
     synthesize,
 )
 
 CM = 0.01
+EXAMPLE1 = Path(__file__).resolve().parents[1] / "examples" / "vilas_example1.toml"
 PAPER_EMAX = np.array([2.8592, 3.0108, 1.5172])  # sec. 5.1 [cm]
 
 
+# ------------------------------------------------------------------------------ inputs
 def d_path_20(a: float, y0: float) -> np.ndarray:
-    """Sec. 5.1 "D" path, 20 points [cm] (11 on the arc incl. corners, 9 on the chord)."""
+    """Second reading of the sec. 5.1 "D" path, 20 points [cm]: 11 on the arc incl. both
+    corners, 9 on the chord (the shipped file uses 12 + 8, pedalpath.paths.d_stride)."""
     t = np.linspace(0, np.pi, 11)
     arc = np.c_[a * np.cos(t), y0 + 0.4 * a * np.sin(t)]
     x = np.linspace(-a, a, 11)[1:-1]
     return np.vstack([arc, np.c_[x, np.full_like(x, y0)]])
 
 
-def refine(p: np.ndarray, n: int = 50) -> np.ndarray:
-    """20 -> 50 points, cubic spline over the point index (our reading of sec. 5.1)."""
+def refine_index_spline(p: np.ndarray, n: int = 50) -> np.ndarray:
+    """20 -> 50 points, open cubic spline over the point index (the second reading)."""
     return CubicSpline(np.arange(len(p), dtype=float), p)(np.linspace(0, len(p) - 1, n))
 
 
-EX1 = [(20, 4), (27, 2.25), (35, 0)]
-GIVEN = [d_path_20(a, y0) * CM for a, y0 in EX1]
-PTS = np.stack([refine(p) for p in GIVEN])
+EX1 = [(20, 4), (27, 2.25), (35, 0)]  # sec. 5.1: a, y0 [cm]
+ALT_GIVEN = [d_path_20(a, y0) * CM for a, y0 in EX1]
+ALT_PTS = np.stack([refine_index_spline(p) for p in ALT_GIVEN])
+
+
+def shipped_points(design: SynthDesign) -> tuple[list[np.ndarray], np.ndarray]:
+    """The shipped example's given points and the refined points its synthesis uses [m]."""
+    given = [np.asarray(p.given, dtype=float) for p in design.paths]
+    pts = np.stack([p.resample(design.resample) for p in design.paths])
+    for p, q in zip(design.paths, pts, strict=True):  # what Stages I and II see
+        assert np.array_equal(np.asarray(p.points), q), "refined points differ from the CLI's"
+    return given, pts
 
 
 def paper_mechanism(mode: float) -> Mechanism:
@@ -74,22 +104,36 @@ def fmt(v: np.ndarray) -> str:
     return " / ".join(f"{x:6.3f}" for x in v)
 
 
-def example1() -> float:
-    st = SynthesisSettings.vilas_example1(resample=None)
-    synthesize(list(PTS), Adjustment.CRANK_LENGTH, st, refine=False)  # warm caches
-    rows = []
-    for obj in ("lsq", "minimax"):
-        t0 = time.perf_counter()
-        r = synthesize(list(PTS), Adjustment.CRANK_LENGTH, st, refine=True, objective=obj)
-        rows.append((obj, r, time.perf_counter() - t0))
-    r = rows[0][1]
-    sec = r.seconds
-    print("== Example 1 (sec. 5.1), paper grids: 40 x 40 Stage I cells, 15 x 4 Stage II cells")
-    print(f"Stage I {sec['stage1']:.3f} s, Stage II {sec['stage2']:.3f} s, errors "
-          f"{sec['errors']:.3f} s, Stage III lsq {sec['stage3']:.3f} s, "
-          f"minimax {rows[1][1].seconds['stage3']:.3f} s (paper: 67 s + 1150 s in MATLAB)")
-    print(f"Stage I: {r.constraints.stage1_passed} pivots passed (paper: 21); "
-          f"S = {r.S / 1e-4:.5f} cm^2, f = {r.f / 1e-4:.4f} cm^2")
+# ------------------------------------------------------------------------------ 1. headline
+def timed_runs(design: SynthDesign, repeats: int, warm_up: bool = True
+               ) -> tuple[Outcome, float, float, float]:
+    """``run_design`` ``repeats`` times (after a warm-up): (outcome, best I, best II, best III)."""
+    if warm_up:
+        run_design(design)  # imports, numba caches, first-touch allocations
+    outs = [run_design(design) for _ in range(repeats)]
+    e = [tuple(x.e_max for x in o.final_errors) for o in outs]
+    assert all(v == e[0] for v in e), "run_design is not deterministic"
+    t1 = min(o.seconds[0] for o in outs)
+    t2 = min(o.seconds[1] for o in outs)
+    t3 = min(o.seconds[2] or 0.0 for o in outs)
+    return outs[0], t1, t2, t3
+
+
+def example1(design: SynthDesign, repeats: int) -> tuple[float, Outcome]:
+    given, _ = shipped_points(design)
+    lsq, t1, t2, t3 = timed_runs(design, repeats)
+    mm, _, _, t3m = timed_runs(design.with_overrides(objective="minimax"), 1, warm_up=False)
+    r: SynthesisResult = lsq.raw
+    st = design.stage1, design.stage2
+    print(f"== Example 1 (sec. 5.1) as shipped: {EXAMPLE1.relative_to(EXAMPLE1.parents[1])} "
+          "through load_synth_design + run_design (= pedalpath synth)")
+    print(f"   D paths: 12 arc + 8 chord given points, refine_by = 'shape' ({design.resample} "
+          f"points); {st[0].cells[0]} x {st[0].cells[1]} Stage I cells, {st[1].l3_cells} x "
+          f"{st[1].beta_cells} Stage II cells; best of {repeats} runs after a warm-up")
+    print(f"Stage I + II {t1 + t2:.3f} s (I {t1:.3f}, II {t2:.3f}), Stage III lsq {t3:.3f} s, "
+          f"minimax {t3m:.3f} s (paper: 67 s + 1150 s in MATLAB, Stages I + II)")
+    print(f"Stage I: {lsq.candidates} pivots passed (paper: 21); S = {lsq.S / 1e-4:.6f} cm^2 "
+          f"(paper 0.0023), f = {lsq.f / 1e-4:.4f} cm^2 (paper 11.0268)")
     m2 = r.stage2_mechanism
     print(f"Stage II mechanism [cm]: A = ({m2.A[0] / CM:.3f}, {m2.A[1] / CM:.3f}), l2 = "
           f"{fmt(m2.l2 / CM)}, l5 = {m2.l5[0] / CM:.3f}, l3 = {m2.l3[0] / CM:.3f}, l4 = "
@@ -98,66 +142,108 @@ def example1() -> float:
     print("E_max per path [cm]                      exact                    printed (100 pos.)")
     print(f"  paper, as printed                      {'':24s} {fmt(PAPER_EMAX)}")
     for mode in (1.0, -1.0):
-        e = stage_errors(paper_mechanism(mode), GIVEN, 100)
+        e = stage_errors(paper_mechanism(mode), given, 100)
         print(f"  paper's mechanism, mode {mode:+.0f}            {fmt(e.e_max_exact / CM)}   "
               f"{fmt(e.e_max_printed / CM)}")
-    e2 = r.errors["stage2"]
-    print(f"  Stage II (ours)                        {fmt(e2.e_max_exact / CM)}   "
-          f"{fmt(e2.e_max_printed / CM)}")
-    for obj, rr, _ in rows:
-        e3 = rr.errors["stage3"]
-        print(f"  Stage III {obj:8s}                     {fmt(e3.e_max_exact / CM)}   "
-              f"{fmt(e3.e_max_printed / CM)}")
+    for name, errs in (("Stage II (ours)", lsq.stage2_errors),
+                       ("Stage III lsq", lsq.final_errors),
+                       ("Stage III minimax", mm.final_errors)):
+        ex = np.array([x.e_max for x in errs]) / CM
+        pr = np.array([x.e_max_printed for x in errs]) / CM
+        print(f"  {name:38s} {fmt(ex)}   {fmt(pr)}")
     print(f"  half the paper's printed               {fmt(PAPER_EMAX / 2)}")
-    print(f"E_total exact [cm]: Stage II {e2.e_total_exact / CM:.2f}, Stage III lsq "
-          f"{rows[0][1].e_total / CM:.2f}, minimax {rows[1][1].e_total / CM:.2f}")
-    return sec["stage1"] + sec["stage2"]
+    e2 = sum(x.e_path for x in lsq.stage2_errors)
+    print(f"E_total exact [cm]: Stage II {e2 / CM:.2f}, Stage III lsq {lsq.e_total / CM:.2f}, "
+          f"minimax {mm.e_total / CM:.2f}")
+    return t1 + t2, lsq
 
 
-def baseline(ours: float) -> None:
-    """The paper's literal method with plain scipy, on a reduced grid, extrapolated."""
-    box, cells = (-1.0, 1.0, -1.0, 1.0), (10, 10)
-    hx = hy = 2.0 / 10
+# ------------------------------------------------------------------------------ 2. sensitivity
+def sensitivity(design: SynthDesign, shipped: Outcome) -> None:
+    """The same settings on the second reading of the 20 points (11 + 9, index spline)."""
+    st = dataclasses.replace(build_settings(design), resample=None)
     t0 = time.perf_counter()
-    for ix in range(cells[0]):
-        for iy in range(cells[1]):
+    r = synthesize(list(ALT_PTS), Adjustment(design.adjustment), st, refine=design.stage3.refine,
+                   objective="lsq", rng=np.random.default_rng(design.stage3.seed))
+    dt = time.perf_counter() - t0
+    p_ship = stage_errors(paper_mechanism(1.0), shipped_points(design)[0], 100).e_max_exact
+    p_alt = stage_errors(paper_mechanism(1.0), ALT_GIVEN, 100).e_max_exact
+    print("== Sensitivity to the unprinted point placement (same file settings, Stage III lsq; "
+          "E_max exact on each reading's own 20 given points; the paper's mechanism errs most "
+          "at the rear corner (-a, y0), a point of both readings)")
+    print("reading                          S [cm^2]  pivots  f [cm^2]  Stage II E_max [cm]"
+          "        Stage III E_max [cm]       paper's mech. (+1) [cm]   I-III [s]")
+    s_e2 = np.array([x.e_max for x in shipped.stage2_errors]) / CM
+    s_e3 = np.array([x.e_max for x in shipped.final_errors]) / CM
+    sec = shipped.seconds
+    print(f"shipped: 12 + 8, refine 'shape'  {shipped.S / 1e-4:8.5f}  {shipped.candidates:6d}  "
+          f"{shipped.f / 1e-4:8.4f}  {fmt(s_e2)}   {fmt(s_e3)}   {fmt(p_ship / CM)}   "
+          f"{sec[0] + sec[1] + (sec[2] or 0.0):9.2f}")
+    a_e2 = r.errors["stage2"].e_max_exact / CM
+    a_e3 = r.errors["stage3" if "stage3" in r.errors else "stage2"].e_max_exact / CM
+    print(f"second: 11 + 9, index spline     {r.S / 1e-4:8.5f}  {r.constraints.stage1_passed:6d}"
+          f"  {r.f / 1e-4:8.4f}  {fmt(a_e2)}   {fmt(a_e3)}   {fmt(p_alt / CM)}   {dt:9.2f}")
+
+
+# ------------------------------------------------------------------------------ 3. baseline
+def baseline(design: SynthDesign, ours: float, pivots: int | None) -> None:
+    """The paper's literal method with plain scipy, on the shipped example's inputs."""
+    _, pts = shipped_points(design)
+    st = build_settings(design)
+    adj = Adjustment(design.adjustment)
+    box, (nx, ny) = st.box, st.cells
+    hx, hy = (box[1] - box[0]) / nx, (box[3] - box[2]) / ny
+    t0 = time.perf_counter()
+    for ix in range(nx):
+        for iy in range(ny):
             x0 = np.array([box[0] + (ix + 0.5) * hx, box[2] + (iy + 0.5) * hy])
-            case = s1.dyad_case(PTS, x0) or s1.CASE_LT
+            case = s1.dyad_case(pts, x0) or s1.CASE_LT
             bounds = [(box[0] + ix * hx, box[0] + (ix + 1) * hx),
                       (box[2] + iy * hy, box[2] + (iy + 1) * hy)]
 
             def cost(a: np.ndarray, case: str = case) -> float:
-                lmx, lmn = s1.distance_extremes(PTS, a[None])
-                return float(s1.stage1_cost(lmx, lmn, s1.KIND_CRANK, case)[0])
+                lmx, lmn = s1.distance_extremes(pts, a[None])  # Vilas & Ghosal eq. (1)
+                return float(s1.stage1_cost(lmx, lmn, adj.stage1_kind, case)[0])  # eq. (8)
 
             minimize(cost, x0, method="SLSQP", bounds=bounds)
-    t1 = (time.perf_counter() - t0) * 16  # 100 -> 1600 cells
-    r1 = s1.run_stage1(PTS, s1.KIND_CRANK, box=box, cells=(40, 40), s_max=1e-6, l5_max=0.9,
-                       l2_max=0.2)
+    t1 = time.perf_counter() - t0
+    senses = (1, -1) if st.crank_sense == 0 else (st.crank_sense,)
+    r1 = s1.run_stage1(pts, adj.stage1_kind, box=st.box, cells=st.cells, s_max=st.s_max,
+                       l5_max=st.l5_max, l2_max=st.l2_max, cases=st.dyad_cases, senses=senses,
+                       subgrid=st.stage1_subgrid, polish_factor=st.stage1_polish_factor,
+                       keep=st.stage1_keep)  # the candidates synthesize passes to Stage II
     dyads = r1.candidates
-    k = 2
+    k = len(dyads) if pivots is None else min(pivots, len(dyads))
+    pick = np.unique(np.linspace(0, len(dyads) - 1, k).round().astype(int))
+    (lo3, hi3), n3, nb = st.l3_range, st.l3_cells, st.beta_cells
     t0 = time.perf_counter()
-    for d in dyads[:k]:
-        B, q = s2.dyad_frames(PTS, d)
-        for il in range(15):
-            for ib in range(4):
-                lo, hi = 0.2 + il * 1.3 / 15, 0.2 + (il + 1) * 1.3 / 15
-                blo, bhi = ib * np.pi / 2, (ib + 1) * np.pi / 2
+    for i in pick:
+        B, q = s2.dyad_frames(pts, dyads[i])
+        for il in range(n3):
+            for ib in range(nb):
+                lo, hi = lo3 + il * (hi3 - lo3) / n3, lo3 + (il + 1) * (hi3 - lo3) / n3
+                blo, bhi = ib * 2 * np.pi / nb, (ib + 1) * 2 * np.pi / nb
 
                 def f(u: np.ndarray, B: np.ndarray = B, q: np.ndarray = q) -> float:
-                    C = B + u[0] * np.exp(-1j * u[1]) * q
-                    return float(s2.fit_circles(C[None], s2.FIT_SINGLE, iterations=10)[2][0])
+                    C = B + u[0] * np.exp(-1j * u[1]) * q  # Vilas & Ghosal eq. (6)
+                    return float(s2.fit_circles(C[None], adj.structure.fit,
+                                                iterations=10)[2][0])  # eq. (14)
 
                 minimize(f, [(lo + hi) / 2, (blo + bhi) / 2], method="SLSQP",
                          bounds=[(lo, hi), (blo, bhi)])
-    t2 = (time.perf_counter() - t0) * len(dyads) / k
-    print("== Plain-scipy baseline (SLSQP from every cell midpoint, the paper's method)")
-    print(f"Stage I measured on 10 x 10 cells, x16 -> {t1:.1f} s; Stage II measured on {k} of "
-          f"{len(dyads)} pivots x 60 cells, extrapolated -> {t2:.1f} s")
-    print(f"baseline {t1 + t2:.1f} s (extrapolated) vs ours {ours:.3f} s: ratio "
-          f"{(t1 + t2) / ours:.0f}x")
+    t2_meas = time.perf_counter() - t0
+    t2 = t2_meas * len(dyads) / len(pick)
+    print("== Plain-scipy baseline (SLSQP from every cell midpoint, the paper's method), on the "
+          "shipped example's 50-point paths and settings")
+    how = ("measured on all" if len(pick) == len(dyads) else
+           f"measured on {len(pick)} of {len(dyads)} pivots ({t2_meas:.1f} s), extrapolated to")
+    print(f"Stage I measured on all {nx} x {ny} cells: {t1:.1f} s; Stage II {how} "
+          f"{len(dyads)} pivots x {n3 * nb} cells: {t2:.1f} s")
+    print(f"baseline {t1 + t2:.1f} s vs ours {ours:.3f} s (Stages I + II of the run above): "
+          f"ratio {(t1 + t2) / ours:.0f}x")
 
 
+# ------------------------------------------------------------------------------ 4. Example 2
 def example2() -> None:
     l1 = np.array([9.850, 15.290]) * CM
     delta = np.array([2.583, 2.451])
@@ -187,15 +273,18 @@ def example2() -> None:
                       f"{t.f / 1e-4:.4g} cm^2, E_total = {t.e_total_exact / CM:.4g} cm")
 
 
-def single_path() -> None:
-    target = PTS[2:3]
-    given = [GIVEN[2]]
-    st = SynthesisSettings.vilas_example1(resample=None)
-    t0 = time.perf_counter()
-    r = synthesize([target[0]], Adjustment.CRANK_LENGTH, st)
+# ------------------------------------------------------------------------------ 5. one path
+def single_path(design: SynthDesign) -> None:
+    given_all, pts = shipped_points(design)
+    target = pts[2:3]
+    given = given_all[2]
+    t0 = time.perf_counter()  # the shipped path 3 alone: 20 given points, refined to 50
+    r = synthesize([design.synthesis_paths()[2]], Adjustment.CRANK_LENGTH,
+                   build_settings(design))
     t_ours = time.perf_counter() - t0
-    e_ours = r.errors["stage3"].e_max_exact[0]
-    print("== Single path (Example 1 path 3, 50 points): E_max exact on its 20 given points")
+    e_ours = r.errors["stage3"].e_max_exact[0]  # on the 20 given points, as the PSO's below
+    print("== Single path (shipped Example 1 path 3, 50 points): E_max exact on its 20 given "
+          "points")
     print(f"pedalpath Stages I-III   {t_ours:6.2f} s   E_max {e_ours / CM:.3f} cm")
     try:
         from pylinkage.optimization import particle_swarm_optimization
@@ -232,15 +321,29 @@ def single_path() -> None:
         )
         t_pso = time.perf_counter() - t0
         best = np.asarray(ens[0].dimensions if hasattr(ens, "__getitem__") else ens.dimensions)
-        runs.append((t_pso, s3.point_errors(decode(best), given[0][None], exact=True).max()))
+        runs.append((t_pso, s3.point_errors(decode(best), given[None], exact=True).max()))
     t_pso = float(np.mean([r[0] for r in runs]))
     e_txt = " / ".join(f"{r[1] / CM:.3f}" for r in runs)
     print(f"pylinkage PSO 100 x 200  {t_pso:6.2f} s   E_max {e_txt} cm (3 runs; fitness: max "
           f"error at 100 crank positions with our vectorized kinematics, mode +1)")
 
 
-if __name__ == "__main__":
-    ours = example1()
-    baseline(ours)
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3, help="timed runs of the headline (best)")
+    ap.add_argument("--baseline-pivots", type=int, default=None, metavar="K",
+                    help="measure the Stage II baseline on K pivots and extrapolate (default: "
+                         "every pivot, no extrapolation)")
+    args = ap.parse_args(argv)
+    t_start = time.perf_counter()
+    design = load_synth_design(EXAMPLE1)
+    ours, shipped = example1(design, max(1, args.repeats))
+    sensitivity(design, shipped)
+    baseline(design, ours, None if args.baseline_pivots is None else max(1, args.baseline_pivots))
     example2()
-    single_path()
+    single_path(design)
+    print(f"(benchmark total {time.perf_counter() - t_start:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()

@@ -353,6 +353,122 @@ def test_csv_failure_leaves_old_file_untouched(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["keep.csv"]
 
 
+def _csv_oracle(columns: dict[str, Any], units: dict[str, str], precision: int = 17) -> str:
+    """The row-by-row csv-module writer the fast block writer replaced (the reference)."""
+    import csv
+    import io
+
+    def cell(v: Any) -> str:
+        if isinstance(v, bool | np.bool_):
+            return "1" if v else "0"
+        if isinstance(v, int | np.integer):
+            return str(int(v))
+        if isinstance(v, float | np.floating):
+            return f"{float(v):.{precision}g}"
+        return str(v)
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([f"{k} [{units[k]}]" for k in columns])
+    arrays = [np.asarray(v) for v in columns.values()]
+    for i in range(arrays[0].shape[0]):
+        w.writerow([cell(a[i]) for a in arrays])
+    return buf.getvalue()
+
+
+_PLAIN_TEXT = st.text(alphabet=st.characters(codec="utf-8",
+                                             exclude_characters="\r"), max_size=6)
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(0, 25), data=st.data())
+def test_csv_bytes_equal_the_csv_module_writer(tmp_path_factory: pytest.TempPathFactory,
+                                               n: int, data: st.DataObject) -> None:
+    """Property: the block writer gives byte for byte what csv.writer with per-cell %.17g
+    gives, over float (nan, +-inf, -0, subnormals), float32, int64, uint64, bool and text
+    columns (commas, quotes and newlines quoted; csv.writer leaves a bare CR unquoted, the
+    block writer quotes it, so CR is left to the round-trip test below)."""
+    floats = data.draw(hnp.arrays(np.float64, n, elements=st.floats(width=64)))
+    cols: dict[str, Any] = {
+        "x": floats,
+        "f32": data.draw(hnp.arrays(np.float32, n, elements=st.floats(width=32))),
+        "i": data.draw(hnp.arrays(np.int64, n)),
+        "u": data.draw(hnp.arrays(np.uint64, n)),
+        "b": data.draw(hnp.arrays(np.bool_, n)),
+        "s": np.array(data.draw(st.lists(_PLAIN_TEXT, min_size=n, max_size=n)), dtype=object),
+    }
+    units = dict.fromkeys(cols, "-")
+    precision = data.draw(st.sampled_from([17, 6, 1]))
+    out = tmp_path_factory.mktemp("csv") / "x.csv"
+    write_csv(out, cols, units, precision=precision)
+    assert out.read_bytes().decode("utf-8") == _csv_oracle(cols, units, precision)
+
+
+def test_csv_text_fields_round_trip_through_csv_reader(tmp_path: Path) -> None:
+    """Strings with commas, quotes, CR, LF, CRLF and empty strings come back exactly from
+    csv.reader; a lone empty field is written as "" (not a blank line), as csv.writer does."""
+    import csv
+
+    text = ["a,b", 'say "hi"', "two\nlines", "cr\ronly", "crlf\r\n", "", " spaced ", "plain"]
+    out = tmp_path / "s.csv"
+    write_csv(out, {"s": np.array(text), "k": np.arange(len(text))}, {"s": "-", "k": "-"})
+    with open(out, newline="", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["s [-]", "k [-]"]
+    assert [r[0] for r in rows[1:]] == text
+    assert [int(r[1]) for r in rows[1:]] == list(range(len(text)))
+    lone = tmp_path / "lone.csv"
+    write_csv(lone, {"s": ["", "x", ""]}, {"s": "-"})
+    assert lone.read_text() == 's [-]\n""\nx\n""\n'
+
+
+def test_csv_value_forms(tmp_path: Path) -> None:
+    """Each dtype's written form: float32 widened exactly (0.1f = 0.100000001490116119...),
+    uint64 and int64 extremes exact, bool as 1/0, nan/inf/-inf/-0 as such, object cells by
+    type, and a header-only file for zero rows."""
+    out = tmp_path / "v.csv"
+    write_csv(out, {"f32": np.array([0.1, 1.5], dtype=np.float32),
+                    "u": np.array([2**64 - 1, 0], dtype=np.uint64),
+                    "i": np.array([-(2**63), 7]),
+                    "b": np.array([True, False]),
+                    "sp": np.array([np.nan, -np.inf]),
+                    "sp2": np.array([np.inf, -0.0]),
+                    "o": np.array([None, 2.5], dtype=object)},
+              dict.fromkeys(["f32", "u", "i", "b", "sp", "sp2", "o"], "-"))
+    lines = out.read_text().splitlines()
+    assert lines[1:] == ["0.10000000149011612,18446744073709551615,-9223372036854775808,1,"
+                         "nan,inf,None", "1.5,0,7,0,-inf,-0,2.5"]
+    empty = tmp_path / "e.csv"
+    write_csv(empty, {"t": np.array([]), "P1": np.array([])}, {"t": "s", "P1": "W"})
+    assert empty.read_text() == "t [s],P1 [W]\n"
+
+
+@pytest.mark.parametrize("block", [1, 8, 20, 1 << 16])
+def test_csv_blocks_join_seamlessly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                    block: int) -> None:
+    """Rows are formatted a block of cells at a time, rounded down to whole rows (at least
+    one): 4 columns x 23 rows in blocks of 1 (fewer cells than a row), 2 and 5 rows (a
+    partial last block) and all rows give the reference writer's bytes."""
+    import pedalpath.export as X
+
+    rng = np.random.default_rng(7)
+    cols = {"t": np.arange(23) / 7.0, "P1": rng.normal(size=23) * 1e3,
+            "n": rng.integers(-5, 5, 23), "tag": np.array(list("abcdefghijklmnopqrstuvw"))}
+    units = {"t": "s", "P1": "W", "n": "-", "tag": "-"}
+    monkeypatch.setattr(X, "_CSV_BLOCK_CELLS", block)
+    out = tmp_path / "b.csv"
+    write_csv(out, cols, units)
+    assert out.read_text() == _csv_oracle(cols, units)
+
+
+@pytest.mark.parametrize("precision", [0, -3, True, 2.5, "17"])
+def test_csv_bad_precision(tmp_path: Path, precision: Any) -> None:
+    out = tmp_path / "p.csv"
+    with pytest.raises(DesignError, match=r"precision: .*expected a positive integer"):
+        write_csv(out, {"t": [1.0]}, {"t": "s"}, precision=precision)
+    assert not out.exists()
+
+
 def test_coupler_curve_split_where_loop_cannot_close(tmp_path: Path) -> None:
     """A non-rotatable crank (l1 = 1, l2 = 0.8, l3 = 1, l4 = 0.6: |l1 - l2| < |l3 - l4|)
     assembles only on two arcs of phi: the curve is exported as two open polylines holding

@@ -39,13 +39,13 @@ References
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any, TextIO, cast
 
 import numpy as np
@@ -684,6 +684,17 @@ def write_csv(path: str | os.PathLike[str], columns: Mapping[str, ArrayLike],
               units: Mapping[str, str], *, precision: int = 17) -> None:
     """Write named columns as CSV, header ``name [unit]``, one row per sample (atomically).
 
+    Floats are written with ``precision`` significant digits (``%.17g``: every float64
+    round-trips exactly; ``nan``, ``inf``, ``-inf`` as such), integers as integers, booleans
+    as ``1``/``0``; any other value (strings, objects) as ``str(value)``, quoted as the
+    :mod:`csv` module reads it back when it holds a comma, quote or line break.
+
+    The columns are formatted a block of rows at a time by one C-level ``%`` over a repeated
+    row template (no per-cell Python call for numeric columns; text and object columns are
+    converted per cell): a 10,668 x 30 float table (6.5 MB) takes about 0.14 s, 4-5x faster
+    than row by row through :mod:`csv` and as fast as ``np.savetxt``, with the same bytes
+    (``benchmarks/bench_export.py``).
+
     Parameters
     ----------
     path : path-like
@@ -693,18 +704,23 @@ def write_csv(path: str | os.PathLike[str], columns: Mapping[str, ArrayLike],
     units : mapping of str to str
         Unit of every column (``"s"``, ``"rad"``, ``"W"``; ``"-"`` for dimensionless).
     precision : int
-        Significant digits (17: floats round-trip exactly).
+        Significant digits of floats (17: float64 values round-trip exactly).
 
     Raises
     ------
     DesignError
         On an empty column set, a column without unit, columns of unequal length, a name or
-        unit with ``[``, ``]``, a comma, quote or newline.
+        unit with ``[``, ``]``, a comma, quote or newline, or a precision that is not a
+        positive integer.
     """
     if not columns:
         raise DesignError("columns: empty; expected at least one column", field="columns")
+    if isinstance(precision, bool) or not isinstance(precision, int | np.integer) \
+            or precision < 1:
+        raise DesignError(f"precision: {precision!r}; expected a positive integer (significant "
+                          "digits, 17 for an exact round trip)", field="precision")
     bad = re.compile(r'[\[\],"\n\r]')
-    arrays: list[FloatArray] = []
+    arrays: list[NDArray[Any]] = []
     header: list[str] = []
     for name, values in columns.items():
         if not isinstance(name, str) or not name.strip() or bad.search(name):
@@ -733,20 +749,58 @@ def write_csv(path: str | os.PathLike[str], columns: Mapping[str, ArrayLike],
             raise DesignError(f"columns[{name!r}]: {a.shape[0]} values but the first column "
                               f"has {n}; expected columns of equal length", field="columns")
 
-    def fmt(v: Any) -> str:
-        if isinstance(v, bool | np.bool_):
-            return "1" if v else "0"
-        if isinstance(v, int | np.integer):
-            return str(int(v))
-        if isinstance(v, float | np.floating):
-            return "nan" if np.isnan(v) else f"{float(v):.{precision}g}"
-        return str(v)
-
+    lone = len(arrays) == 1
+    cells = [_csv_column(a, int(precision), lone) for a in arrays]
+    row = ",".join(spec for spec, _ in cells) + "\n"
+    block = max(1, _CSV_BLOCK_CELLS // len(arrays))
     with atomic_open(path, "w", encoding="utf-8", newline="") as fh:
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(header)
-        for i in range(n):
-            w.writerow([fmt(a[i]) for a in arrays])
+        fh.write(",".join(header) + "\n")
+        for lo in range(0, n, block):
+            hi = min(n, lo + block)
+            # row-major values of rows lo..hi-1, then one C-level % over the repeated row
+            block_cols = [conv(col[lo:hi]) for col, (_, conv) in zip(arrays, cells, strict=True)]
+            flat = tuple(chain.from_iterable(zip(*block_cols, strict=True)))
+            fh.write((row * (hi - lo)) % flat)
+
+
+#: Cells formatted per ``%`` call in :func:`write_csv` (bounds the memory of one block).
+_CSV_BLOCK_CELLS = 1 << 14
+
+
+def _csv_cell(v: Any, precision: int) -> str:
+    """One value of an object or string column as text (the generic, per-cell path)."""
+    if isinstance(v, bool | np.bool_):
+        return "1" if v else "0"
+    if isinstance(v, int | np.integer):
+        return str(int(v))
+    if isinstance(v, float | np.floating):
+        return f"{float(v):.{precision}g}"
+    return str(v)
+
+
+def _csv_quote(text: str, lone: bool) -> str:
+    """``text`` as a CSV field (RFC 4180 quoting where the csv module needs it)."""
+    if any(c in text for c in ',"\n\r'):
+        return '"' + text.replace('"', '""') + '"'
+    if lone and not text:
+        return '""'  # a lone empty field, written as csv.writer does (not a blank line)
+    return text
+
+
+def _csv_column(a: NDArray[Any], precision: int, lone: bool
+                ) -> tuple[str, Callable[[NDArray[Any]], list[Any]]]:
+    """The ``%`` conversion of one column and the function turning a slice into its values.
+
+    Numeric columns convert with ``tolist`` (C) and format in C; others per cell.
+    """
+    kind = a.dtype.kind
+    if kind == "f":
+        return f"%.{precision}g", lambda s: s.astype(np.float64, copy=False).tolist()
+    if kind == "b":
+        return "%d", lambda s: s.astype(np.int8).tolist()
+    if kind in "iu":
+        return "%d", lambda s: s.tolist()
+    return "%s", lambda s: [_csv_quote(_csv_cell(v, precision), lone) for v in s]
 
 
 #: (attribute of the simulation result, column index or None, column name, unit)
