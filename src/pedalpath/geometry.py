@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
+from pedalpath.paths import as_xy_array
 
 __all__ = [
     "COLLINEAR_TOL",
@@ -159,16 +160,7 @@ class MultiCircleFit:
 
 
 def _as_points(points: ArrayLike, field: str = "points", min_points: int = 3) -> FloatArray:
-    try:
-        p = np.asarray(points, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise DesignError(
-            f"{field}: cannot be read as numbers ({exc}); expected an (N, 2) array", field=field
-        ) from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise DesignError(
-            f"{field}: shape {p.shape} is not (N, 2); expected N rows of (x, y)", field=field
-        )
+    p = as_xy_array(points, field)
     if p.shape[0] < min_points:
         raise DesignError(
             f"{field}: {p.shape[0]} points; expected at least {min_points} to fit a circle",

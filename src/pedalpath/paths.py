@@ -129,6 +129,21 @@ def _segments_intersect(p: FloatArray) -> tuple[int, int] | None:
     return int(i[best]), int(j[best])
 
 
+def as_xy_array(points: ArrayLike, field: str = "points") -> FloatArray:
+    """``points`` as a new ``(N, 2)`` float array, or a DesignError naming ``field``."""
+    try:
+        p = np.array(points, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise DesignError(
+            f"{field}: cannot be read as numbers ({exc}); expected an (N, 2) array", field=field
+        ) from None
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise DesignError(
+            f"{field}: shape {p.shape} is not (N, 2); expected N rows of (x, y)", field=field
+        )
+    return p
+
+
 def validate_points(points: ArrayLike, *, field: str = "points") -> FloatArray:
     """Check and normalise the points of a closed path.
 
@@ -152,16 +167,7 @@ def validate_points(points: ArrayLike, *, field: str = "points") -> FloatArray:
     ndarray, shape (N, 2) or (N-1, 2)
         The validated points (a copy, float64).
     """
-    try:
-        p = np.array(points, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise DesignError(
-            f"{field}: cannot be read as numbers ({exc}); expected an (N, 2) array", field=field
-        ) from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise DesignError(
-            f"{field}: shape {p.shape} is not (N, 2); expected N rows of (x, y)", field=field
-        )
+    p = as_xy_array(points, field)
     bad = ~np.isfinite(p).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
