@@ -6,7 +6,7 @@ import ast
 import pathlib
 
 SRC = pathlib.Path(__file__).resolve().parents[1] / "src" / "pedalpath"
-CORE = ["paths.py", "geometry.py", "units.py", "exceptions.py", "fourbar", "robot"]
+CORE = ["paths.py", "shapes.py", "geometry.py", "units.py", "exceptions.py", "fourbar", "robot"]
 FORBIDDEN = ("matplotlib", "pedalpath.cli", "pedalpath.plots", "pedalpath.report",
              "pedalpath.export", "pedalpath.animate", "pedalpath.design", "ezdxf", "tqdm", "PIL")
 
