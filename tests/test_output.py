@@ -46,3 +46,17 @@ def test_atomic_open_gives_the_usual_file_mode(tmp_path) -> None:
     finally:
         os.umask(mask)
     assert (tmp_path / "a.txt").stat().st_mode & 0o777 == 0o644
+
+
+def test_dumps_json_is_strict() -> None:
+    import json
+    import math
+
+    import numpy as np
+
+    from pedalpath._output import dumps_json
+
+    doc = {"a": math.nan, "b": (1.0, math.inf, np.float64(2.5)), 3: [np.int64(4)]}
+    text = dumps_json(doc, indent=None)
+    assert json.loads(text) == {"a": None, "b": [1.0, None, 2.5], "3": [4]}
+    assert "NaN" not in text and "Infinity" not in text

@@ -9,13 +9,15 @@ failed run leaves the target as it was.
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from pedalpath.exceptions import DesignError
 
@@ -117,3 +119,22 @@ def check_out_dir(out: str | None, option: str = "--out") -> None:
                 raise DesignError(f"{option}: {parent} is a file; expected {out} to lie in a "
                                   "folder", field=option)
             break
+
+
+def strict_json(v: Any) -> Any:
+    """``v`` ready for strict JSON: non-finite floats as None, tuples as lists, numpy
+    scalars as Python numbers, keys as strings (JSON has no NaN, RFC 8259)."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {str(k): strict_json(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [strict_json(x) for x in v]
+    if hasattr(v, "item") and callable(v.item):  # numpy scalar
+        return strict_json(v.item())
+    return v
+
+
+def dumps_json(doc: Any, indent: int | None = 2) -> str:
+    """``doc`` as strict JSON text (every command's ``--json`` and every ``*.json`` file)."""
+    return json.dumps(strict_json(doc), indent=indent, allow_nan=False)

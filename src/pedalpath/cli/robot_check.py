@@ -21,7 +21,6 @@ Exit 0 only if every path is valid.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -30,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path as FsPath
 from typing import Any, TextIO
 
-from pedalpath._output import check_out_dir
+from pedalpath._output import check_out_dir, dumps_json
 from pedalpath.cli._export import (
     add_export_argument,
     export_check,
@@ -287,20 +286,9 @@ def _write_figures(o: CheckOutcome, folder: str, text: str, export: tuple[str, .
     return [str(p) for p in out.written]
 
 
-def _strict(v: Any) -> Any:
-    """``v`` with every non-finite float replaced by None (strict JSON has no NaN)."""
-    if isinstance(v, float):
-        return v if math.isfinite(v) else None
-    if isinstance(v, dict):
-        return {k: _strict(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_strict(x) for x in v]
-    return v
-
-
 def dumps(doc: dict[str, Any]) -> str:
     """``doc`` as strict JSON (non-finite numbers as null)."""
-    return json.dumps(_strict(doc), indent=2, allow_nan=False)
+    return dumps_json(doc)
 
 
 

@@ -17,14 +17,13 @@ its criteria; 2: a user error (:class:`~pedalpath.exceptions.DesignError`).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
 from dataclasses import dataclass
 from typing import Any, TextIO
 
-from pedalpath._output import check_out_dir
+from pedalpath._output import check_out_dir, dumps_json
 from pedalpath.design.safety import FaultDesign, load_fault_design
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.faults import (
@@ -179,7 +178,7 @@ def _write_outputs(o: FaultsOutcome, folder: str) -> list[str]:
                         f"fault_{r.scenario.name}")
         save_figure(FP.fig_summary(o.results), stage, "faults_summary")
         with atomic_open(out.path("faults.json")) as fh:
-            json.dump(to_json(o), fh, indent=2)
+            fh.write(dumps_json(to_json(o)))
     return [str(p) for p in out.written]
 
 
@@ -195,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         _write_outputs(o, args.out)
     if args.json:
-        sys.stdout.write(json.dumps(to_json(o), indent=2) + "\n")
+        sys.stdout.write(dumps_json(to_json(o)) + "\n")
     else:
         _print(o, sys.stdout)
         if args.out is not None:

@@ -21,7 +21,6 @@ or SimulationError, printed by the dispatcher as one line).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -30,7 +29,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path as FsPath
 from typing import Any, TextIO
 
-from pedalpath._output import OutputDir, check_out_dir
+from pedalpath._output import OutputDir, check_out_dir, dumps_json
 from pedalpath.cli._export import add_export_argument, export_names, formats_of
 from pedalpath.design.simulate import SimulationDesign, load_simulation_design
 from pedalpath.exceptions import DesignError
@@ -299,7 +298,7 @@ def _write_figures(o: SimulationOutcome, out: OutputDir) -> None:
     save_figure(D.fig_cadence(o.result), stage, "cadence")
     animate_cycle(o.result, o.device, o.design.robot.path, out.path("cycle.gif"))
     with atomic_open(out.path("simulate.json")) as fh:
-        json.dump(to_json(o), fh, indent=2)
+        fh.write(dumps_json(to_json(o)))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -324,7 +323,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None or export:
         _write_outputs(o, args.out, export, stem)
     if args.json:
-        sys.stdout.write(json.dumps(to_json(o), indent=2) + "\n")
+        sys.stdout.write(dumps_json(to_json(o)) + "\n")
     else:
         _print(o, sys.stdout)
         if args.out is not None:

@@ -21,7 +21,6 @@ an impossible path, a constraint that leaves no candidate) raise
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -33,7 +32,7 @@ from typing import Any, TextIO
 import numpy as np
 from numpy.typing import NDArray
 
-from pedalpath._output import OutputDir, check_out_dir
+from pedalpath._output import OutputDir, check_out_dir, dumps_json
 from pedalpath.cli._export import add_export_argument, export_names, formats_of
 from pedalpath.design.synth import (
     DRIVING_SIDE,
@@ -544,8 +543,7 @@ def _write_figures(design: SynthDesign, out: Outcome, doc: dict[str, Any], od: O
     save_figure(pf.plot_adjustment_atlas(out.final[0], scale=s, unit=u), stage,
                 "fig3_adjustments")
     with open(od.path("result.json"), "w", encoding="utf-8") as fh:
-        json.dump(doc, fh, indent=2)
-        fh.write("\n")
+        fh.write(dumps_json(doc) + "\n")
     if gif:
         from pedalpath.animate_fourbar import animate_fourbar
 
@@ -599,7 +597,7 @@ def run(args: argparse.Namespace, stdout: TextIO | None = None,
         write_outputs(design, out, doc, args.out, gif=args.gif, export=export,
                       stem=stem)
     if args.json:
-        stdout.write(json.dumps(doc) + "\n")
+        stdout.write(dumps_json(doc, indent=None) + "\n")
     else:
         stdout.write(outcome_table(design, out) + "\n")
         if export:

@@ -19,12 +19,12 @@ and exits 2).  ``--json`` prints one JSON object instead.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path as FsPath
 from typing import Any
 
+from pedalpath._output import dumps_json
 from pedalpath.design.common import load_toml
 from pedalpath.exceptions import DesignError
 
@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     """Validate ``args.file``: print the verdict, return 0; DesignError on a bad file."""
     summary = validate_file(args.file)
     if args.json:
-        sys.stdout.write(json.dumps({"valid": True, **summary}) + "\n")
+        sys.stdout.write(dumps_json({"valid": True, **summary}, indent=None) + "\n")
     else:
         sys.stdout.write(summary.line() + "\n")
     return 0

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from pedalpath._output import strict_json
+
 
 @dataclass(frozen=True)
 class StageTime:
@@ -53,17 +55,6 @@ class DemoResult:
     quick: bool
 
 
-def _strict(v: Any) -> Any:
-    """``v`` with non-finite floats as None and tuples as lists (strict JSON)."""
-    if isinstance(v, float):
-        return v if math.isfinite(v) else None
-    if isinstance(v, dict):
-        return {str(k): _strict(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_strict(x) for x in v]
-    if hasattr(v, "item") and callable(v.item):  # numpy scalar
-        return _strict(v.item())
-    return v
 
 
 def _versions() -> dict[str, str]:
@@ -155,7 +146,7 @@ class _Context:
     def table(self, key: str, header: Sequence[str], rows: Sequence[Sequence[Any]],
               caption: str, source: str | None = None) -> None:
         """A report table whose raw cells also go to ``results.json`` (``tables``)."""
-        clean = [[_strict(c) if not isinstance(c, str) else c for c in r] for r in rows]
+        clean = [[strict_json(c) if not isinstance(c, str) else c for c in r] for r in rows]
         self.report.table(header, [[math.nan if c is None else c for c in r] for r in clean],
                           caption, source=source)
         self.tables.append({"key": key, "caption": caption, "source": source,

@@ -8,7 +8,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from pedalpath.demo._context import DemoResult, StageTime, _Context, _Progress, _strict, _versions
+from pedalpath._output import dumps_json
+from pedalpath.demo._context import DemoResult, StageTime, _Context, _Progress, _versions
 from pedalpath.demo._dejong import (
     stage_check,
     stage_faults,
@@ -123,7 +124,7 @@ def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True)
         with bars.stage("report") as upd:
             results = _finish(ctx, _versions(), stages, quick)
             upd(0.3)
-            text = json.dumps(_strict(results), indent=2, allow_nan=False)
+            text = dumps_json(results)
             od.path("results.json").write_text(text + "\n", encoding="utf-8")
             ctx.report.write(od.path("index.html"))
         stages.append(StageTime("report", time.perf_counter() - t0))

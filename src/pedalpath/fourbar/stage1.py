@@ -36,6 +36,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import OptimizeResult
 
+from pedalpath.geometry import dyad_annulus
+
 FloatArray = NDArray[np.float64]
 
 #: Stage I formulations: which dyad length is shared by all paths.
@@ -133,10 +135,8 @@ def distance_extremes(points: FloatArray, A: FloatArray) -> tuple[FloatArray, Fl
     lmax, lmin : ndarray, shape (G, m)
         ``max_j |A P_j|`` and ``min_j |A P_j|`` per pivot and path [m].
     """
-    d = np.hypot(
-        points[None, :, :, 0] - A[:, None, None, 0], points[None, :, :, 1] - A[:, None, None, 1]
-    )  # Vilas & Ghosal eq. (1), l_Pi
-    return d.max(axis=2), d.min(axis=2)
+    lmin, lmax = zip(*(dyad_annulus(p, A) for p in points), strict=True)  # Vilas & Ghosal eq. (1)
+    return np.stack(lmax, axis=-1), np.stack(lmin, axis=-1)
 
 
 def _pair_sum(x: FloatArray) -> FloatArray:
