@@ -1,19 +1,20 @@
 # pedalpath: two commands do all the set-up on a fresh clone (only python3 and pip needed).
 #   make demo   creates .venv, installs pedalpath, runs `pedalpath demo` on the shipped examples
 #   make test   the same set-up, then ruff, mypy on src/ and the whole pytest suite
+#   make docs   the same set-up, then the Sphinx site into docs/_build/html
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint typecheck clean venv
+.PHONY: demo test bench lint typecheck clean venv docs
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,docs]'
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -27,8 +28,13 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy src
 
+# the suite runs in parallel, one worker per core (pytest-xdist)
 test: lint typecheck
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
+
+# the Sphinx site into docs/_build/html (warnings are errors)
+docs: $(STAMP)
+	$(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
 
 bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'

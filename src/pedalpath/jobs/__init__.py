@@ -1,0 +1,133 @@
+"""The job layer: every face (CLI, demo, server, sweeps) runs pedalpath's work through here.
+
+A *job* reads a design (a TOML file or the same document as a plain dict), runs it and returns
+an *outcome* whose :meth:`to_dict` is exactly the command line's ``--json`` object.
+
+* :func:`load_design` ``(data, kind, *, base_dir=None, allow_files=True)`` validates a design;
+  a :class:`~pedalpath.exceptions.DesignError` names the key (``err.field``).
+* :func:`run` ``(kind, design, *, progress=None, cancel=None)`` runs it; ``progress(fraction,
+  stage_text)`` is called as it goes and ``cancel()`` is polled at every stage boundary: when it
+  returns true the job raises :class:`Cancelled`.
+
+Kinds: ``"synth"``, ``"robot_check"``, ``"robot_simulate"``, ``"robot_faults"``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping
+from pathlib import Path as FsPath
+from typing import Any, Protocol
+
+from pedalpath.exceptions import DesignError
+
+KINDS: tuple[str, ...] = ("synth", "robot_check", "robot_simulate", "robot_faults")
+
+ProgressFn = Callable[[float, str], None]
+CancelFn = Callable[[], bool]
+
+#: Design keys that name a file on the disk of whoever runs the job.
+FILE_KEYS: tuple[str, ...] = ("csv", "force_table", "file")
+
+
+class Cancelled(RuntimeError):
+    """The job was cancelled (its ``cancel()`` predicate returned true at a stage boundary)."""
+
+
+class Outcome(Protocol):
+    """What every job returns: ``to_dict()`` is the command's ``--json`` object."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+
+
+def _check_kind(kind: str) -> None:
+    if kind not in KINDS:
+        raise DesignError(f"kind: {kind!r}; expected one of {', '.join(KINDS)}", field="kind")
+
+
+def _refuse_files(data: Any, where: str = "") -> None:
+    """DesignError at the first key of ``data`` that names a file (``allow_files=False``)."""
+    if isinstance(data, Mapping):
+        for k, v in data.items():
+            key = f"{where}.{k}" if where else str(k)
+            if k in FILE_KEYS and isinstance(v, str):
+                raise DesignError(f"{key}: names a file ({v!r}); expected the data inline "
+                                  "(files are not read for this request)", field=key)
+            _refuse_files(v, key)
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            _refuse_files(v, f"{where}[{i}]")
+
+
+def load_design(data: Mapping[str, Any] | str | os.PathLike[str], kind: str, *,
+                base_dir: str | os.PathLike[str] | None = None,
+                allow_files: bool = True) -> Any:
+    """Validate a design of ``kind`` from a TOML file name or the parsed document.
+
+    Parameters
+    ----------
+    data : mapping or path
+        The TOML document as a dict (JSON form, same keys), or a file name to read.
+    kind : str
+        One of :data:`KINDS`.
+    base_dir : path, optional
+        Folder that relative ``csv`` / ``force_table`` names resolve against (default: the
+        file's folder, or the current folder for a dict).
+    allow_files : bool
+        False refuses every key that names a file (a server never reads its own disk on
+        behalf of a request).
+
+    Raises
+    ------
+    DesignError
+        Naming the key (``err.field``) of the first bad, missing or unknown entry.
+    """
+    from pedalpath.design.common import load_toml
+
+    _check_kind(kind)
+    source = ""
+    if isinstance(data, (str, os.PathLike)):
+        source = os.fspath(data)
+        if base_dir is None:
+            base_dir = FsPath(source).resolve().parent
+        data = load_toml(source)
+    if not isinstance(data, Mapping):
+        raise DesignError(f"design: {type(data).__name__}; expected a table (the TOML "
+                          "document as a JSON object)", field="design")
+    if not allow_files:
+        _refuse_files(data)
+    doc = dict(data)
+    bd: str | os.PathLike[str] = base_dir if base_dir is not None else "."
+    if kind == "synth":
+        from pedalpath.design.synth import parse_synth_design
+
+        return parse_synth_design(doc, base_dir=bd, source=source)
+    if kind == "robot_check":
+        from pedalpath.design.robot import is_programme, parse_robot_design, parse_robot_programme
+
+        if is_programme(doc):
+            return parse_robot_programme(doc, base_dir=bd, source=source)
+        return parse_robot_design(doc, base_dir=bd, source=source)
+    if kind == "robot_simulate":
+        from pedalpath.design.simulate import parse_simulation_design
+
+        return parse_simulation_design(doc, base_dir=bd, source=source)
+    from pedalpath.design.safety import parse_fault_design
+
+    return parse_fault_design(doc, base_dir=bd, source=source)
+
+
+def run(kind: str, design: Any, *, progress: ProgressFn | None = None,
+        cancel: CancelFn | None = None) -> Outcome:
+    """Run the job ``kind`` on a design from :func:`load_design`; see the module docstring."""
+    import importlib
+
+    _check_kind(kind)
+    mod = importlib.import_module(f"pedalpath.jobs.{kind}")
+    return mod.run(design, progress=progress, cancel=cancel)  # type: ignore[no-any-return]
+
+
+def check_cancel(cancel: CancelFn | None, stage: str) -> None:
+    """Raise :class:`Cancelled` when ``cancel()`` is true (called at stage boundaries)."""
+    if cancel is not None and cancel():
+        raise Cancelled(f"cancelled before {stage}")

@@ -1,0 +1,115 @@
+"""The synthesis job's ``--json`` object (Vilas & Ghosal): lengths in the file's unit, S and f
+in unit^2, angles in rad, times in s."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pedalpath.design.synth import PaperRecord, SynthDesign
+    from pedalpath.fourbar.kinematics import FourBar
+    from pedalpath.jobs.synth import StageErrors, SynthOutcome
+
+__all__ = ["ADJUSTED", "PAPER_TYPE", "outcome_json"]
+
+#: What each adjustment type changes between paths (the printed "adjusted" parameters).
+ADJUSTED: dict[str, tuple[str, ...]] = {
+    "crank_length": ("l2",),
+    "l5_length": ("l5",),
+    "rocker_pivot": ("l1", "delta"),
+    "rocker_length": ("l4",),
+    "coupler_length": ("l3",),
+    "coupler_angle": ("beta",),
+}
+PAPER_TYPE = {  # the paper's names (sec. 3.1 driving side, sec. 3.3 driven side)
+    "crank_length": "driving side Type I, adjustable crank length",
+    "l5_length": "driving side Type II, adjustable l5 length",
+    "rocker_pivot": "driven side Type I, adjustable rocker pivot",
+    "rocker_length": "driven side Type II, adjustable rocker length",
+    "coupler_length": "driven side Type III, adjustable coupler length",
+    "coupler_angle": "driven side Type IV, adjustable coupler angle",
+}
+
+
+def _len(v: float, scale: float) -> float:
+    return float(v) / scale
+
+
+def _mechanism_json(fbs: Sequence[FourBar], adjustment: str, scale: float,
+                    unit: str) -> dict[str, Any]:
+    return {
+        "length_unit": unit,
+        "angle_unit": "rad",
+        "adjusted": list(ADJUSTED[adjustment]),
+        "A": [_len(fbs[0].A[0], scale), _len(fbs[0].A[1], scale)],
+        "paths": [{
+            "l1": _len(fb.l1, scale), "l2": _len(fb.l2, scale), "l3": _len(fb.l3, scale),
+            "l4": _len(fb.l4, scale), "l5": _len(fb.l5, scale), "beta": float(fb.beta),
+            "delta": float(fb.delta), "D": [_len(fb.D[0], scale), _len(fb.D[1], scale)],
+            "mode": int(fb.mode), "crank_rocker": bool(fb.is_crank_rocker),
+        } for fb in fbs],
+    }
+
+
+def _errors_json(design: SynthDesign, errs: Sequence[StageErrors],
+                 mu: Sequence[float] = ()) -> list[dict[str, Any]]:
+    """Per-path errors (file unit) and least transmission angle [deg] (null if unknown)."""
+    s = design.scale
+    mus: list[float | None] = [_finite(math.degrees(v)) for v in mu] or [None] * len(errs)
+    return [{"name": p.name, "e_max": e.e_max / s, "e_path": e.e_path / s,
+             "e_max_printed": e.e_max_printed / s, "e_path_printed": e.e_path_printed / s,
+             "transmission_angle_min_deg": a}
+            for p, e, a in zip(design.paths, errs, mus, strict=True)]
+
+
+def outcome_json(design: SynthDesign, out: SynthOutcome) -> dict[str, Any]:
+    """The ``--json`` object: lengths in the file's unit, S and f in unit^2, angles in rad."""
+    s, s2 = design.scale, design.scale**2
+    t1, t2, t3 = out.seconds
+    doc: dict[str, Any] = {
+        "source": design.source,
+        "adjustment": out.adjustment,
+        "length_unit": design.length_unit,
+        "units": {"length": design.length_unit, "S": f"{design.length_unit}^2",
+                  "f": f"{design.length_unit}^2", "angle": "rad", "time": "s"},
+        "paths": _errors_json(design, out.final_errors, out.final_mu),
+        "e_total": out.e_total / s,
+        "stage1": {"S": out.S / s2, "seconds": t1, "candidates": out.candidates},
+        "stage2": {"f": out.f / s2, "seconds": t2,
+                   "min_transmission_angle_deg": (
+                       None if out.min_transmission_angle is None
+                       else math.degrees(out.min_transmission_angle)),
+                   "paths": _errors_json(design, out.stage2_errors, out.stage2_mu),
+                   "e_total": sum(e.e_path for e in out.stage2_errors) / s},
+        "stage3": ({"seconds": t3, "objective": design.stage3.objective,
+                    "paths": _errors_json(design, out.final_errors, out.final_mu),
+                    "e_total": out.e_total / s} if out.refined else None),
+        "mechanism": _mechanism_json(out.final, out.adjustment, s, design.length_unit),
+        "stage2_mechanism": _mechanism_json(out.stage2, out.adjustment, s,
+                                            design.length_unit),
+        "dropped": [dict(d) for d in out.dropped],
+        "stage3_message": out.stage3_message if out.refined else None,
+        "types": [{**t, "S": _finite(t["S"] / s2), "f": _finite(t["f"] / s2),
+                   "e_total": _finite(t["e_total"] / s)} for t in out.types],
+    }
+    rec = design.paper_for(out.adjustment)
+    doc["paper"] = _paper_json(rec) if rec is not None else None
+    return doc
+
+
+def _finite(v: float) -> float | None:
+    """JSON has no inf/NaN: a disqualified type's costs become null."""
+    return float(v) if math.isfinite(v) else None
+
+
+def _paper_json(rec: PaperRecord) -> dict[str, Any]:
+    d: dict[str, Any] = {}
+    for k in ("source", "S", "f", "e_max", "e_path", "e_total", "stage1_seconds",
+              "stage2_seconds", "candidates", "A", "D", "l1", "l2", "l3", "l4", "l5", "beta",
+              "delta"):
+        v = getattr(rec, k)
+        d[k] = list(v) if isinstance(v, tuple) else v
+    return d
+
