@@ -4,7 +4,7 @@ Prints, all measured in this run on this machine:
 
 1. Example 1 (sec. 5.1, crank-length adjustment) **as shipped**: ``examples/vilas_example1.toml``
    read by :func:`pedalpath.design.synth.load_synth_design` and synthesized by
-   :func:`pedalpath.cli.synth.run_design`, the code path of ``pedalpath synth
+   :func:`pedalpath.jobs.synth.run_design`, the code path of ``pedalpath synth
    examples/vilas_example1.toml`` (12 + 8 given points per D, refined to 50 on the D itself,
    ``refine_by = "shape"``), so every figure here is one a user sees.  Seconds of Stages I + II
    and of Stage III (best of ``--repeats`` runs, after one warm-up), and E_max per path per
@@ -20,9 +20,9 @@ Prints, all measured in this run on this machine:
    them, extrapolated and said so, for a quicker run), and the speed ratio.
 4. Example 2 (sec. 5.2) reconstructed from Table 1's Type I mechanism: recovery error for
    rocker-pivot synthesis and for ``adjustment="auto"``.
-5. Single-path synthesis of the shipped Example 1's path 3 (50 points) beside pylinkage's
-   particle-swarm optimizer on the same target and metric (pylinkage is a benchmark-only
-   dependency).
+5. Single-path synthesis (m = 1) with the library defaults on a D stride of 35 x 14 cm given
+   as 50 points, beside pylinkage's particle-swarm optimizer on the same target and metric
+   (pylinkage is the benchmark-only ``bench`` extra; ``--pso-runs 0`` skips it).
 
 Run: ``python benchmarks/bench_synthesis.py`` (about 50 s on an idle core, 90 s on a busy one;
 ``--baseline-pivots 6`` saves about 25 s).
@@ -39,7 +39,6 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize
 
-from pedalpath.cli.synth import Outcome, run_design
 from pedalpath.design.synth import SynthDesign, build_settings, load_synth_design
 from pedalpath.fourbar import stage1 as s1
 from pedalpath.fourbar import stage2 as s2
@@ -52,6 +51,8 @@ from pedalpath.fourbar.synthesis import (
     stage_errors,
     synthesize,
 )
+from pedalpath.jobs.synth import SynthOutcome as Outcome
+from pedalpath.jobs.synth import run_design
 
 CM = 0.01
 EXAMPLE1 = Path(__file__).resolve().parents[1] / "examples" / "vilas_example1.toml"
@@ -119,7 +120,7 @@ def timed_runs(design: SynthDesign, repeats: int, warm_up: bool = True
     return outs[0], t1, t2, t3
 
 
-def example1(design: SynthDesign, repeats: int) -> tuple[float, Outcome]:
+def example1(design: SynthDesign, repeats: int) -> tuple[float, float, Outcome]:
     given, _ = shipped_points(design)
     lsq, t1, t2, t3 = timed_runs(design, repeats)
     mm, _, _, t3m = timed_runs(design.with_overrides(objective="minimax"), 1, warm_up=False)
@@ -155,7 +156,7 @@ def example1(design: SynthDesign, repeats: int) -> tuple[float, Outcome]:
     e2 = sum(x.e_path for x in lsq.stage2_errors)
     print(f"E_total exact [cm]: Stage II {e2 / CM:.2f}, Stage III lsq {lsq.e_total / CM:.2f}, "
           f"minimax {mm.e_total / CM:.2f}")
-    return t1 + t2, lsq
+    return t1 + t2, t3, lsq
 
 
 # ------------------------------------------------------------------------------ 2. sensitivity
@@ -186,7 +187,7 @@ def sensitivity(design: SynthDesign, shipped: Outcome) -> None:
 
 
 # ------------------------------------------------------------------------------ 3. baseline
-def baseline(design: SynthDesign, ours: float, pivots: int | None) -> None:
+def baseline(design: SynthDesign, ours: float, t3: float, pivots: int | None) -> None:
     """The paper's literal method with plain scipy, on the shipped example's inputs."""
     _, pts = shipped_points(design)
     st = build_settings(design)
@@ -240,7 +241,9 @@ def baseline(design: SynthDesign, ours: float, pivots: int | None) -> None:
     print(f"Stage I measured on all {nx} x {ny} cells: {t1:.1f} s; Stage II {how} "
           f"{len(dyads)} pivots x {n3 * nb} cells: {t2:.1f} s")
     print(f"baseline {t1 + t2:.1f} s vs ours {ours:.3f} s (Stages I + II of the run above): "
-          f"ratio {(t1 + t2) / ours:.0f}x")
+          f"ratio {(t1 + t2) / ours:.0f}x (goal >= 200x)")
+    print(f"Stage III lsq {t3:.3f} s vs Stages I + II {ours:.3f} s: ratio {t3 / ours:.2f} "
+          "(goal <= 1)")
 
 
 # ------------------------------------------------------------------------------ 4. Example 2
@@ -274,18 +277,22 @@ def example2() -> None:
 
 
 # ------------------------------------------------------------------------------ 5. one path
-def single_path(design: SynthDesign) -> None:
-    given_all, pts = shipped_points(design)
-    target = pts[2:3]
-    given = given_all[2]
-    t0 = time.perf_counter()  # the shipped path 3 alone: 20 given points, refined to 50
-    r = synthesize([design.synthesis_paths()[2]], Adjustment.CRANK_LENGTH,
-                   build_settings(design))
+def single_path(pso_runs: int) -> None:
+    """m = 1 with the library defaults on a D stride of 35 x 14 cm given as 50 points."""
+    from pedalpath.shapes import d_stride
+
+    target = np.asarray(d_stride(0.175, 0.14, 0.0, n=50).points)[None]  # [m]
+    given = target[0]
+    t0 = time.perf_counter()  # first call of this process: numba caches loaded, not compiled
+    r = synthesize([given], Adjustment.CRANK_LENGTH)
     t_ours = time.perf_counter() - t0
-    e_ours = r.errors["stage3"].e_max_exact[0]  # on the 20 given points, as the PSO's below
-    print("== Single path (shipped Example 1 path 3, 50 points): E_max exact on its 20 given "
-          "points")
-    print(f"pedalpath Stages I-III   {t_ours:6.2f} s   E_max {e_ours / CM:.3f} cm")
+    e_ours = r.errors["stage3"].e_max_exact[0]
+    print("== Single path (m = 1): D stride 35 x 14 cm as 50 points, library defaults "
+          "(SynthesisSettings() derived from the path); E_max exact on the 50 points")
+    print(f"pedalpath Stages I-III   {t_ours:6.2f} s   E_max {e_ours / CM:.3f} cm (goal: < 1 cm "
+          "in < 5 s, first call)")
+    if pso_runs < 1:
+        return
     try:
         from pylinkage.optimization import particle_swarm_optimization
         from pylinkage.synthesis.conversion import fourbar_from_lengths
@@ -313,7 +320,7 @@ def single_path(design: SynthDesign) -> None:
         return float(np.nan_to_num(e.max(), nan=1e3))
 
     runs = []
-    for _ in range(3):  # pylinkage's PSO draws from an unseeded default_rng: 3 runs shown
+    for _ in range(pso_runs):  # pylinkage's PSO draws from an unseeded default_rng
         t0 = time.perf_counter()
         ens = particle_swarm_optimization(
             fitness, carrier, dimensions=9, n_particles=100, iterations=200,  # type: ignore[arg-type]
@@ -324,24 +331,28 @@ def single_path(design: SynthDesign) -> None:
         runs.append((t_pso, s3.point_errors(decode(best), given[None], exact=True).max()))
     t_pso = float(np.mean([r[0] for r in runs]))
     e_txt = " / ".join(f"{r[1] / CM:.3f}" for r in runs)
-    print(f"pylinkage PSO 100 x 200  {t_pso:6.2f} s   E_max {e_txt} cm (3 runs; fitness: max "
-          f"error at 100 crank positions with our vectorized kinematics, mode +1)")
+    print(f"pylinkage PSO 100 x 200  {t_pso:6.2f} s   E_max {e_txt} cm ({pso_runs} run(s), mean "
+          "time; fitness: max error at 100 crank positions with our vectorized kinematics, "
+          "mode +1; E_max exact as ours)")
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3, help="timed runs of the headline (best)")
+    ap.add_argument("--pso-runs", type=int, default=1,
+                    help="pylinkage PSO runs on the single-path target (0: skip; ~200 s each)")
     ap.add_argument("--baseline-pivots", type=int, default=None, metavar="K",
                     help="measure the Stage II baseline on K pivots and extrapolate (default: "
                          "every pivot, no extrapolation)")
     args = ap.parse_args(argv)
     t_start = time.perf_counter()
     design = load_synth_design(EXAMPLE1)
-    ours, shipped = example1(design, max(1, args.repeats))
+    ours, t3, shipped = example1(design, max(1, args.repeats))
     sensitivity(design, shipped)
-    baseline(design, ours, None if args.baseline_pivots is None else max(1, args.baseline_pivots))
+    baseline(design, ours, t3,
+             None if args.baseline_pivots is None else max(1, args.baseline_pivots))
     example2()
-    single_path(design)
+    single_path(args.pso_runs)
     print(f"(benchmark total {time.perf_counter() - t_start:.0f} s)")
 
 

@@ -24,12 +24,14 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
-from pedalpath.fourbar.kinematics import FourBar, positions
+from pedalpath.fourbar.closure import coupler_point
+from pedalpath.fourbar.kinematics import FourBar
 
 __all__ = ["PathErrors", "path_errors_exact", "path_errors_printed", "total_error"]
 
@@ -120,7 +122,16 @@ def path_errors_exact(given: ArrayLike, fb: FourBar, n_dense: int = 2048,
         raise DesignError(f"n_dense: {n_dense!r}; expected an integer >= 8", field="n_dense")
     step = 2.0 * np.pi / n_dense
     phi = np.arange(n_dense) * step
-    dense = positions(fb, phi).P
+    A, D = complex(*fb.A), complex(*fb.D)
+
+    point: Any = coupler_point  # scalar lengths broadcast against the angles (its docstring)
+
+    def curve(ph: NDArray[Any]) -> NDArray[np.float64]:
+        # eqs. (28)-(29) by the circle-intersection closure (tested against positions)
+        p = point(A, D, fb.l2, fb.l3, fb.l4, fb.l5, fb.beta, float(fb.mode), fb.delta + ph)
+        return np.stack([p.real, p.imag], axis=-1)
+
+    dense = curve(phi)
     if not np.any(np.isfinite(dense[:, 0])):
         raise DesignError("fb: the loop closes at no crank angle; expected an assemblable "
                           "mechanism", field="fb")
@@ -130,7 +141,7 @@ def path_errors_exact(given: ArrayLike, fb: FourBar, n_dense: int = 2048,
     best = d[np.arange(g.shape[0]), k]
 
     def dist(ph: NDArray[np.float64]) -> NDArray[np.float64]:
-        p = positions(fb, ph).P
+        p = curve(ph)
         e = np.hypot(p[:, 0] - g[:, 0], p[:, 1] - g[:, 1])  # eq. (30) e_ji on the true curve
         return np.where(np.isfinite(e), e, np.inf)
 
@@ -152,7 +163,18 @@ def path_errors_exact(given: ArrayLike, fb: FourBar, n_dense: int = 2048,
 
 
 def total_error(errors: Iterable[PathErrors]) -> float:
-    """E_Total = sum over paths of E_path [m] (Vilas & Ghosal eq. (32))."""
+    """E_Total = sum over paths of E_path [m] (Vilas & Ghosal eq. (32)).
+
+    Parameters
+    ----------
+    errors : iterable of PathErrors
+        The per-path errors (:func:`path_errors_printed` or :func:`path_errors_exact`).
+
+    Returns
+    -------
+    float
+        E_Total [m].
+    """
     errs = list(errors)
     for i, e in enumerate(errs):
         if not isinstance(e, PathErrors):

@@ -19,7 +19,8 @@ is its inverse).  This convention with ``mode = +1`` reproduces the paper's Exam
 (sec. 5.1) errors.
 
 All lengths in metres [m], angles in radians [rad] (the equations are homogeneous in length,
-so any consistent unit works).
+so any consistent unit works).  The Grashof classification is in
+:mod:`pedalpath.fourbar.grashof` (re-exported here).
 
 References
 ----------
@@ -33,7 +34,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,6 +41,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
 from pedalpath.fourbar._kernels import CLOSURE_TOL, coupler_curves_kernel, first_bad_param
+from pedalpath.fourbar.grashof import GRASHOF_RTOL as GRASHOF_RTOL
+from pedalpath.fourbar.grashof import GrashofClass as GrashofClass
+from pedalpath.fourbar.grashof import _check_length as _check_length
+from pedalpath.fourbar.grashof import grashof_class as grashof_class
+from pedalpath.fourbar.grashof import grashof_classes as grashof_classes
 
 if TYPE_CHECKING:  # pragma: no cover
     from pedalpath.paths import Path
@@ -59,42 +64,6 @@ __all__ = [
     "positions",
     "transmission_angle",
 ]
-
-#: Relative tolerance of the Grashof equality s + l = p + q (change-point linkage).
-GRASHOF_RTOL = 1e-9
-
-
-class GrashofClass(IntEnum):
-    """Grashof class of the chain, named from the input link ``l2``'s point of view.
-
-    ``CRANK_ROCKER``: shortest link is the crank l2 (s + l < p + q).
-    ``ROCKER_CRANK``: shortest link is the output l4; the input only rocks.
-    ``DOUBLE_CRANK``: shortest link is the ground l1 (drag link).
-    ``DOUBLE_ROCKER``: shortest link is the coupler l3 (Grashof double rocker).
-    ``TRIPLE_ROCKER``: s + l > p + q (non-Grashof).
-    ``CHANGE_POINT``: s + l = p + q (within ``GRASHOF_RTOL``); includes parallelograms.
-    """
-
-    CRANK_ROCKER = 0
-    ROCKER_CRANK = 1
-    DOUBLE_CRANK = 2
-    DOUBLE_ROCKER = 3
-    TRIPLE_ROCKER = 4
-    CHANGE_POINT = 5
-
-
-def _check_length(name: str, value: object, allow_zero: bool = False) -> float:
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise DesignError(f"{name}: {value!r} is not a number; expected a length [m]",
-                          field=name) from None
-    if not math.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise DesignError(f"{name}: {value!r} is not a valid length; expected a finite "
-                          f"length {bound} [m]", field=name)
-    return v
-
 
 def _check_angle(name: str, value: object) -> float:
     try:
@@ -211,54 +180,22 @@ class Positions:
     valid: NDArray[np.bool_]
 
 
-def _classify(l1: NDArray[np.float64], l2: NDArray[np.float64], l3: NDArray[np.float64],
-              l4: NDArray[np.float64]) -> NDArray[np.int64]:
-    links = np.stack(np.broadcast_arrays(l1, l2, l3, l4), axis=-1)
-    srt = np.sort(links, axis=-1)
-    lhs = srt[..., 0] + srt[..., 3]  # s + l
-    rhs = srt[..., 1] + srt[..., 2]  # p + q
-    shortest = np.argmin(links, axis=-1)  # 0 ground, 1 crank, 2 coupler, 3 rocker
-    by_shortest = np.array([GrashofClass.DOUBLE_CRANK, GrashofClass.CRANK_ROCKER,
-                            GrashofClass.DOUBLE_ROCKER, GrashofClass.ROCKER_CRANK])
-    out = by_shortest[shortest].astype(np.int64)
-    change = np.abs(lhs - rhs) <= GRASHOF_RTOL * (lhs + rhs)
-    out = np.where(lhs > rhs, int(GrashofClass.TRIPLE_ROCKER), out)
-    out = np.where(change, int(GrashofClass.CHANGE_POINT), out)
-    return np.asarray(out, dtype=np.int64)
-
-
-def grashof_class(l1: float, l2: float, l3: float, l4: float) -> GrashofClass:
-    """Grashof class of one chain with ground l1, crank l2, coupler l3, rocker l4 [m].
-
-    Grashof's criterion (Vilas & Ghosal constraint 5, ref. [4] there): with s, l the
-    shortest and longest links and p, q the others, s + l < p + q lets the shortest link
-    turn fully relative to its neighbours.  Ties in the shortest link are broken in the
-    order ground, crank, coupler, rocker (a tie with s + l < p + q is impossible anyway
-    unless the class is CHANGE_POINT).
-    """
-    vals = [_check_length(n, v) for n, v in zip(("l1", "l2", "l3", "l4"),
-                                                (l1, l2, l3, l4), strict=True)]
-    arr = _classify(*(np.asarray(v, dtype=float) for v in vals))
-    return GrashofClass(int(arr))
-
-
-def grashof_classes(l1: ArrayLike, l2: ArrayLike, l3: ArrayLike,
-                    l4: ArrayLike) -> NDArray[np.int64]:
-    """Vectorized :func:`grashof_class`: integer codes of :class:`GrashofClass`, broadcast."""
-    arrs = [np.asarray(v, dtype=float) for v in (l1, l2, l3, l4)]
-    for name, a in zip(("l1", "l2", "l3", "l4"), arrs, strict=True):
-        if not np.all(np.isfinite(a)) or np.any(a <= 0):
-            raise DesignError(f"{name}: contains non-positive or non-finite values; "
-                              "expected lengths > 0 [m]", field=name)
-    return _classify(*arrs)
-
-
 def crank_rotatable(fb: FourBar) -> bool:
     """True if the crank can turn a full revolution in one assembly.
 
     The loop closes at crank angle phi iff |l3 - l4| <= |BD| <= l3 + l4, and |BD| ranges
     over [|l1 - l2|, l1 + l2]; so the crank turns fully iff l1 + l2 <= l3 + l4 and
     |l1 - l2| >= |l3 - l4| (equalities: change-point positions, still rotatable).
+
+    Parameters
+    ----------
+    fb : FourBar
+        The mechanism.
+
+    Returns
+    -------
+    bool
+        Whether the crank turns fully.
     """
     tol = GRASHOF_RTOL * (fb.l1 + fb.l2 + fb.l3 + fb.l4)
     return (fb.l1 + fb.l2 <= fb.l3 + fb.l4 + tol
@@ -405,6 +342,23 @@ def coupler_curves(A: ArrayLike, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike,
     [rad], relative to each mechanism's AD.  Eqs. (26)-(29) of Vilas & Ghosal, evaluated by
     a numba kernel that shares cos/sin of the crank angles across mechanisms.  NaN where the
     loop cannot close.
+
+    Parameters
+    ----------
+    A : array_like, shape (M, 2)
+        Crank pivots [m].
+    l1, l2, l3, l4 : array_like, shape (M,)
+        Ground, crank, coupler and rocker lengths [m].
+    l5 : array_like, shape (M,)
+        Distance BP from the crank pin to the coupler point [m].
+    beta : array_like, shape (M,)
+        Coupler angle at B from BC to BP [rad].
+    delta : array_like, shape (M,)
+        Angle of AD from the +x axis [rad].
+    mode : array_like, shape (M,)
+        Assembly modes, +1 or -1.
+    phi : array_like, shape (N,)
+        Crank angles relative to AD [rad].
     """
     a = np.asarray(A, dtype=float)
     if a.ndim == 0 or a.shape[-1] != 2 or a.ndim > 2:
@@ -436,6 +390,20 @@ def coupler_curves(A: ArrayLike, l1: ArrayLike, l2: ArrayLike, l3: ArrayLike,
 def coupler_path(fb: FourBar, n: int = 360, name: str = "") -> Path:
     """The coupler curve as a closed :class:`pedalpath.paths.Path` through ``n`` samples.
 
+    Parameters
+    ----------
+    fb : FourBar
+        The mechanism.
+    n : int
+        Number of samples over one crank turn.
+    name : str
+        Name of the returned path.
+
+    Returns
+    -------
+    Path
+        The closed coupler curve [m].
+
     Raises
     ------
     DesignError
@@ -457,6 +425,11 @@ def dead_centre_angles(fb: FourBar) -> tuple[float, float]:
     |AC| = l3 + l2 (B between A and C) and |AC| = |l3 - l2|, in the assembly mode of ``fb``.
     NaN where such a position does not exist (e.g. the coupler cannot reach).  At these
     angles d psi / d phi = 0.
+
+    Parameters
+    ----------
+    fb : FourBar
+        The mechanism.
     """
     out = []
     for r, along in ((fb.l3 + fb.l2, 1.0), (abs(fb.l3 - fb.l2), 1.0 if fb.l2 > fb.l3 else -1.0)):

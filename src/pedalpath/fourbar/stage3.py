@@ -10,16 +10,16 @@ curve (the quantity eq. (30) approximates with 100 samples).
 
 Objectives: ``"lsq"`` (sum of squared distances) and ``"minimax"`` (largest distance, by a
 smooth p-norm continuation p = 8, 32, 128 started from the ``"lsq"`` result).  Both use a
-Levenberg-Marquardt whose crank-angle block is eliminated by a Schur complement (each point's
-residual depends on its own crank angle only), so an iteration costs an ``n_par x n_par``
-solve.  Constraints kept: Grashof crank-rocker with the
-crank shortest on every path (as smooth inequalities), l5 < l5_max, l2 < l2_max, l3 <= l3_max,
-A inside the Stage I box, and optionally (beyond the paper) the transmission angle within
-[mu_min, pi - mu_min] over the whole crank turn on every path, as the two smooth closed-form
-inequalities ``cos mu_min - cos mu(0) >= 0`` and ``cos mu(pi) + cos mu_min >= 0``
-(:func:`pedalpath.fourbar.stage2.transmission_cosines`: for a crank-rocker the extremes of
-mu are at the crank angles phi = 0 and pi from the ground line); the rocker sweep (eq. 18)
-is checked on the result.
+Levenberg-Marquardt with analytic Jacobians (:mod:`pedalpath.fourbar.closure`) whose
+crank-angle block is eliminated by a Schur complement (:mod:`pedalpath.fourbar.stage3_lm`).
+Where the loop cannot close, the coupler point is taken at the foot of the chord and a third
+residual per point, the closure violation, grows with it.  The inequalities of
+:mod:`pedalpath.fourbar.limits` (Grashof crank-rocker, the length limits, the practical bounds,
+the optional transmission angle) are penalty rows; A stays inside the Stage I box.  The result
+is re-checked against every Stage II constraint (:mod:`pedalpath.fourbar.stage3_checks`: eq.
+(10) in path order, the assembly mode, eq. (18), Grashof, the limits) and rejected if it breaks
+one.  Several starts (Stage II optima at other pivots) are screened by a few iterations and the
+best one is refined to convergence.
 
 References
 ----------
@@ -29,14 +29,31 @@ mechanisms for approximate multi-path generation", eqs. (26)-(32).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import OptimizeResult
 
-from pedalpath.fourbar.stage2 import transmission_cosines
+from pedalpath.fourbar.closure import (
+    coupler_point_jacobian,
+)
+from pedalpath.fourbar.limits import B_DBOX, B_L1, B_L4, B_SIZE, Bounds, inequality_rows
+from pedalpath.fourbar.mechanism_arrays import (
+    MechanismArrays,
+    columns,
+    crank_at_points,
+    point_errors,
+    trace,
+)
+from pedalpath.fourbar.stage3_checks import check_refined, monotone_sense
+from pedalpath.fourbar.stage3_lm import Linearization, structured_lm
+
+__all__ = [
+    "GROUPS", "Layout", "MechanismArrays", "RefineResult", "check_refined", "crank_at_points",
+    "inequalities", "monotone_sense", "point_errors", "refine", "trace",
+]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -45,123 +62,9 @@ ComplexArray = NDArray[np.complex128]
 GROUPS = ("A", "l2", "l5", "l3", "beta", "D", "l4")
 
 
-@dataclass(frozen=True)
-class MechanismArrays:
-    """Per-path parameters of an adjustable four-bar (every field has one row per path).
-
-    Attributes
-    ----------
-    A : ndarray, shape (2,)
-        Crank pivot [m].
-    l2, l3, l4, l5 : ndarray, shape (m,)
-        Crank, coupler B-C, rocker and coupler B-P lengths [m].
-    beta : ndarray, shape (m,)
-        Coupler angle from BC to BP, eq. (29) [rad].
-    D : ndarray, shape (m, 2)
-        Rocker pivot [m].
-    mode : ndarray, shape (m,)
-        Assembly mode (+1: C on the counter-clockwise side of the ray D->B).
-    """
-
-    A: FloatArray
-    l2: FloatArray
-    l3: FloatArray
-    l4: FloatArray
-    l5: FloatArray
-    beta: FloatArray
-    D: FloatArray
-    mode: FloatArray
-
-
-def trace(mech: MechanismArrays, theta: FloatArray) -> ComplexArray:
-    """Coupler point at absolute crank angles, eqs. (28)-(29) in circle-intersection form.
-
-    Parameters
-    ----------
-    mech : MechanismArrays
-    theta : ndarray, shape (m, K)
-        Absolute crank angle ``delta + phi`` per path [rad].
-
-    Returns
-    -------
-    complex ndarray, shape (m, K)
-        P [m]; NaN where the loop cannot close.
-    """
-    A = mech.A[0] + 1j * mech.A[1]
-    D = (mech.D[:, 0] + 1j * mech.D[:, 1])[:, None]
-    B = A + mech.l2[:, None] * np.exp(1j * theta)  # Vilas & Ghosal eq. (28), B
-    v = D - B
-    inv = 1.0 / np.abs(v) ** 2
-    l3 = mech.l3[:, None]
-    a = 0.5 * ((l3**2 - mech.l4[:, None] ** 2) * inv + 1.0)
-    h2 = l3**2 * inv - a * a
-    h = mech.mode[:, None] * np.sqrt(np.where(h2 > -1e-12, np.maximum(h2, 0.0), np.nan))
-    C = B + (a - 1j * h) * v  # C on the circles (B, l3) and (D, l4), eqs. (26)-(28)
-    return B + (mech.l5 / mech.l3)[:, None] * np.exp(1j * mech.beta)[:, None] * (C - B)  # (29)
-
-
-def point_errors(
-    mech: MechanismArrays, points: FloatArray, n_samples: int = 100, exact: bool = False
-) -> FloatArray:
-    """Distance of every given point to its path's coupler curve, eq. (30).
-
-    Parameters
-    ----------
-    mech : MechanismArrays
-    points : ndarray, shape (m, N, 2)
-        Given path points [m].
-    n_samples : int
-        Crank positions of the traced curve (eq. 30 uses 100), equally spaced from delta.
-    exact : bool
-        If True, the distance to the continuous curve: the best of 4096 samples refined by a
-        golden-section search between its neighbours.
-
-    Returns
-    -------
-    ndarray, shape (m, N)
-        e_j^k [m].
-    """
-    m = mech.l2.size
-    delta = np.arctan2(mech.D[:, 1] - mech.A[1], mech.D[:, 0] - mech.A[0])
-    k = 4096 if exact else n_samples
-    phi = 2 * np.pi * np.arange(k) / k
-    theta = delta[:, None] + phi[None]
-    curve = trace(mech, theta)  # (m, k)
-    P = points[..., 0] + 1j * points[..., 1]  # (m, N)
-    d = np.abs(P[:, :, None] - curve[:, None, :])  # Vilas & Ghosal eq. (30), e_ji
-    e = np.nanmin(d, axis=2)
-    if not exact:
-        return e
-    j = np.nanargmin(d, axis=2)
-    lo = theta[np.arange(m)[:, None], j] - 2 * np.pi / k
-    hi = lo + 4 * np.pi / k
-    g = (np.sqrt(5.0) - 1) / 2
-
-    def dist(t: FloatArray) -> FloatArray:
-        return np.abs(P - _trace_each(mech, t))
-
-    for _ in range(30):  # golden-section search, vectorized over all points
-        t1, t2 = hi - g * (hi - lo), lo + g * (hi - lo)
-        left = dist(t1) < dist(t2)
-        hi = np.where(left, t2, hi)
-        lo = np.where(left, lo, t1)
-    return np.fmin(e, dist(0.5 * (lo + hi)))
-
-
-def _trace_each(mech: MechanismArrays, theta: FloatArray) -> ComplexArray:
-    """:func:`trace` for an (m, N) array of angles (one per point)."""
-    return trace(mech, theta)
-
-
-def crank_at_points(mech: MechanismArrays, points: FloatArray) -> FloatArray:
-    """Crank angle of the curve point closest to each given point (1024 samples) [rad]."""
-    k = 1024
-    theta = 2 * np.pi * np.arange(k) / k
-    curve = trace(mech, np.broadcast_to(theta, (mech.l2.size, k)))
-    P = points[..., 0] + 1j * points[..., 1]
-    d = np.abs(P[:, :, None] - curve[:, None, :])
-    d = np.where(np.isnan(d), np.inf, d)
-    return theta[np.argmin(d, axis=2)]
+#: Index of every Stage III parameter group in :data:`pedalpath.fourbar.closure.BASIC`.
+_BASIC_OF = {"A": (0, 1), "l2": (2,), "l5": (3,), "l3": (4,), "beta": (5,), "D": (6, 7),
+             "l4": (8,)}
 
 
 @dataclass(frozen=True)
@@ -180,14 +83,27 @@ class Layout:
         out["A"] = 2
         return out
 
+    def assembly(self) -> FloatArray:
+        """Matrix M of shape (m, 9, n_par): path i's derivative by its basic quantity b
+        (:data:`pedalpath.fourbar.closure.BASIC`) is column ``M[i, b] @`` of the vector."""
+        sizes = self.sizes()
+        M = np.zeros((self.m, 9, sum(sizes.values())))
+        pos = 0
+        for g, n in sizes.items():
+            basics = _BASIC_OF[g]
+            per = g == self.per_path and g != "A"
+            for i in range(self.m):
+                for j, b in enumerate(basics):
+                    M[i, b, pos + (i * len(basics) if per else 0) + j] = 1.0
+            pos += n
+        return M
+
     def pack(self, mech: MechanismArrays) -> FloatArray:
         """Parameter vector (shared groups taken from path 0)."""
         parts = []
         for g in GROUPS:
             val = np.asarray(getattr(mech, g), dtype=float)
-            if g == "A":
-                parts.append(val.ravel())
-            elif g == self.per_path:
+            if g == "A" or g == self.per_path:
                 parts.append(val.ravel())
             else:
                 parts.append(val[:1].ravel())
@@ -197,21 +113,34 @@ class Layout:
         """Mechanism from a parameter vector."""
         vals: dict[str, FloatArray] = {}
         pos = 0
+        m = self.m
         for g, n in self.sizes().items():
             vals[g] = x[pos : pos + n]
             pos += n
-        m = self.m
         D = vals["D"].reshape(-1, 2)
+
+        def full(v: FloatArray) -> FloatArray:
+            return v.copy() if v.size == m else np.full(m, v[0])
+
         return MechanismArrays(
-            A=vals["A"],
-            l2=np.broadcast_to(vals["l2"], (m,)).copy(),
-            l3=np.broadcast_to(vals["l3"], (m,)).copy(),
-            l4=np.broadcast_to(vals["l4"], (m,)).copy(),
-            l5=np.broadcast_to(vals["l5"], (m,)).copy(),
-            beta=np.broadcast_to(vals["beta"], (m,)).copy(),
-            D=np.broadcast_to(D, (m, 2)).copy(),
-            mode=mode,
+            A=vals["A"].copy(), l2=full(vals["l2"]), l3=full(vals["l3"]), l4=full(vals["l4"]),
+            l5=full(vals["l5"]), beta=full(vals["beta"]),
+            D=D.copy() if D.shape[0] == m else np.repeat(D, m, axis=0), mode=mode,
         )
+
+
+def _bounds(
+    l5_max: float | None, l2_max: float | None, l3_max: float | None,
+    min_transmission_angle: float | None, bounds: Bounds | None,
+) -> Bounds:
+    base = bounds or Bounds()
+    return Bounds(
+        l5_max if l5_max is not None else base.l5_max,
+        l2_max if l2_max is not None else base.l2_max,
+        l3_max if l3_max is not None else base.l3_max,
+        base.l1_max, base.l4_max, base.d_box, base.size_max,
+        min_transmission_angle if min_transmission_angle is not None else base.mu_min,
+    )
 
 
 def inequalities(
@@ -220,32 +149,30 @@ def inequalities(
     l2_max: float | None,
     l3_max: float | None,
     min_transmission_angle: float | None = None,
+    bounds: Bounds | None = None,
 ) -> FloatArray:
-    """Smooth constraint values g >= 0: Grashof crank-rocker per path, the length limits and
-    (when ``min_transmission_angle`` = mu_min [rad] is set) the transmission angle.
+    """Smooth constraint values g >= 0 (:func:`pedalpath.fourbar.limits.inequality_rows`):
+    Grashof crank-rocker per path, the length limits, the practical ``bounds`` and (when
+    ``min_transmission_angle`` = mu_min [rad] is set) the transmission angle.
 
-    The crank-rocker condition ``l2 + l_max < sum of the other two`` with l2 the shortest is
-    written as ``l2 < l_k`` and ``l1 + l3 + l4 - 2 l_k - l2 > 0`` for every k in (l1, l3, l4),
-    which together are equivalent and smooth.  The transmission angle stays in
-    [mu_min, pi - mu_min] over the turn iff ``cos mu_min - cos mu(0) >= 0`` and
-    ``cos mu(pi) + cos mu_min >= 0`` on every path (law of cosines in triangle BCD at the
-    crank's two positions along the ground line; Uicker, Pennock & Shigley).
+    Parameters
+    ----------
+    mech : MechanismArrays
+        The m-path mechanism.
+    l5_max, l2_max, l3_max : float or None
+        Length limits [m]; None: not applied.
+    min_transmission_angle : float or None
+        mu_min [rad]; None: not applied.
+    bounds : Bounds, optional
+        Practical bounds; None: not applied.
+
+    Returns
+    -------
+    ndarray
+        Constraint values g, feasible where all are >= 0 [m or -].
     """
-    l1 = np.hypot(mech.D[:, 0] - mech.A[0], mech.D[:, 1] - mech.A[1])
-    links = np.stack([l1, mech.l3, mech.l4])
-    tot = links.sum(axis=0)
-    g = [(links - mech.l2).ravel(), (tot - 2 * links - mech.l2).ravel()]
-    if l5_max is not None:
-        g.append(l5_max - mech.l5)
-    if l2_max is not None:
-        g.append(l2_max - mech.l2)
-    if l3_max is not None:
-        g.append(l3_max - mech.l3)
-    if min_transmission_angle is not None:
-        c0, cpi = transmission_cosines(l1, mech.l2, mech.l3, mech.l4)  # mu at phi = 0, pi
-        cmax = np.cos(min_transmission_angle)
-        g += [cmax - c0, cpi + cmax]  # |cos mu| <= cos mu_min over the whole turn
-    return np.concatenate(g)
+    lim = _bounds(l5_max, l2_max, l3_max, min_transmission_angle, bounds)
+    return inequality_rows(mech.A, mech.l2, mech.l3, mech.l4, mech.l5, mech.D, lim)[0]
 
 
 @dataclass(frozen=True)
@@ -264,6 +191,11 @@ class RefineResult:
         Why it was (not) accepted.
     raw : tuple of scipy.optimize.OptimizeResult
         Raw solver results (the least-squares run, then one per p-norm stage for minimax).
+    active : tuple of str
+        Practical bounds (:mod:`pedalpath.fourbar.limits`) active at the result (within
+        2 MARGIN path sizes).
+    start : int
+        Which start was refined (0: ``mech``, k: ``others[k - 1]``).
     """
 
     mechanism: MechanismArrays
@@ -272,6 +204,115 @@ class RefineResult:
     objective_end: float
     message: str
     raw: tuple[OptimizeResult, ...]
+    active: tuple[str, ...] = ()
+    start: int = 0
+
+
+#: Penalty weight and margin on the inequalities, in units where the path size is 1.
+#: A point residual of size e costs e^2; an inequality violated by v (a length in path
+#: sizes) costs (RHO v)^2, as much as the m N points all being off by RHO v / sqrt(m N).
+#: RHO = 100 makes a violation of 1e-3 path sizes cost as much as an error of 0.1 path sizes
+#: at one point, so the solver never trades a constraint for fit at the 1e-3 level; the
+#: margin keeps the optimum 1e-3 path sizes inside the bounds (below any workshop tolerance
+#: for machines of 0.1 - 1 m, above rounding), so the accepted result passes the strict
+#: checks g > 0.
+RHO, MARGIN = 100.0, 1e-3
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """Stage III least squares in units of the path size L (see :func:`refine`)."""
+
+    lay: Layout
+    M: FloatArray
+    target: ComplexArray
+    mode: FloatArray
+    bounds: Bounds
+    p_exp: float = 2.0
+    s_ref: float = 1.0
+
+    def __call__(self, z: FloatArray, jac: bool) -> Linearization:
+        m, n = self.target.shape
+        npar = self.M.shape[2]
+        me = self.lay.unpack(z[:npar], self.mode)
+        th = z[npar:].reshape(m, n)
+        A = complex(me.A[0], me.A[1])
+        D = (me.D[:, 0] + 1j * me.D[:, 1])[:, None]
+        c = columns(me)
+        P, dP, nu, dnu = coupler_point_jacobian(A, D, c[0], c[1], c[2], c[3], c[4], c[5], th)
+        d = P - self.target
+        q = 0.5 * (self.p_exp - 2.0)  # minimax: residual d (|d| / s_ref)^q (p-norm, p = 2 + 2q)
+        ad = np.abs(d)
+        wt = (ad / self.s_ref) ** q if q else np.ones_like(ad)
+        r = d * wt
+        r_pts = np.stack([r.real.ravel(), r.imag.ravel(), nu.ravel()])
+        g, dg, path, _ = inequality_rows(me.A, me.l2, me.l3, me.l4, me.l5, me.D, self.bounds)
+        act = g - MARGIN < 0.0
+        r_pen = RHO * np.where(act, g - MARGIN, 0.0)
+        if not jac:
+            e = np.empty((0,))
+            return Linearization(r_pts, e, e, r_pen, e)
+        dPp = np.einsum("bin,ibp->inp", dP[:9], self.M)  # (m, n, npar), complex
+        dnp = np.einsum("bin,ibp->inp", dnu[:9], self.M)
+        dPt = dP[9]
+        if q:
+            cw = q * wt / np.where(ad > 0, ad * ad, 1.0)
+            dPp = wt[..., None] * dPp + (d * cw)[..., None] * np.real(np.conj(d)[..., None] * dPp)
+            dPt = wt * dPt + d * cw * np.real(np.conj(d) * dPt)
+        j_par = np.stack([dPp.real, dPp.imag, dnp]).reshape(3, m * n, npar)
+        j_th = np.stack([dPt.real.ravel(), dPt.imag.ravel(), dnu[9].ravel()])
+        j_pen = RHO * act[:, None] * np.einsum("rb,rbp->rp", dg, self.M[path])
+        return Linearization(r_pts, j_par, j_th, r_pen, j_pen)
+
+
+def _scaled(mech: MechanismArrays, f: float) -> MechanismArrays:
+    return MechanismArrays(mech.A * f, mech.l2 * f, mech.l3 * f, mech.l4 * f, mech.l5 * f,
+                           mech.beta, mech.D * f, mech.mode)
+
+
+@dataclass(frozen=True)
+class _Setup:
+    """One Stage III start in units of the path size L."""
+
+    prob: _Problem
+    z0: FloatArray
+    lo: FloatArray
+    hi: FloatArray
+    L: float
+    mech: MechanismArrays
+    points: FloatArray
+    objective: str
+
+    @property
+    def o_start(self) -> float:
+        """Objective of the start in path sizes (exact distances; computed when asked)."""
+        e = point_errors(self.mech, self.points, exact=True) / self.L
+        return _objective(e, self.objective)
+
+
+def _setup(
+    mech: MechanismArrays, points: FloatArray, per_path: str, objective: str,
+    box: tuple[float, float, float, float] | None, lim: Bounds,
+) -> _Setup:
+    m = points.shape[0]
+    L = float(np.ptp(points.reshape(-1, 2), axis=0).max())  # length scale
+    lay = Layout(per_path, m)
+    scaled = _scaled(mech, 1.0 / L)
+    target = np.asarray((points[..., 0] + 1j * points[..., 1]) / L, dtype=complex)
+    prob = _Problem(lay, lay.assembly(), target, mech.mode,
+                    lim.scaled(1.0 / L))
+    npar = sum(lay.sizes().values())
+    lo, hi = np.full(npar, -np.inf), np.full(npar, np.inf)
+    if box is not None:
+        lo[:2], hi[:2] = [box[0] / L, box[2] / L], [box[1] / L, box[3] / L]
+    z0 = np.concatenate([lay.pack(scaled), crank_at_points(scaled, points / L).ravel()])
+    z0[:2] = np.clip(z0[:2], lo[:2], hi[:2])
+    return _Setup(prob, z0, lo, hi, L, mech, points, objective)
+
+
+def _objective(e: FloatArray, objective: str) -> float:
+    """RMS (``"lsq"``) or largest (``"minimax"``) distance."""
+    return float(np.sqrt(np.mean(e**2))) if objective == "lsq" else float(e.max())
 
 
 def refine(
@@ -285,199 +326,122 @@ def refine(
     l2_max: float | None = None,
     l3_max: float | None = None,
     min_transmission_angle: float | None = None,
+    bounds: Bounds | None = None,
+    max_iter: int = 300,
+    others: tuple[MechanismArrays, ...] = (),
+    screen_iter: int = 12,
 ) -> RefineResult:
     """Joint refinement of all parameters on the distance of the points to the curves.
 
     Parameters
     ----------
     mech : MechanismArrays
-        Start (the Stage II mechanism).
+        Start (the selected Stage II mechanism).
     points : ndarray, shape (m, N, 2)
-        Target points [m].
+        Target points in path order [m].
     per_path : str
         The adjusted group: ``"l2"``, ``"l5"``, ``"D"``, ``"l4"``, ``"l3"`` or ``"beta"``.
     objective : {"lsq", "minimax"}
-        Sum of squared distances or largest distance.
+        Sum of squared distances or largest distance (a p-norm continuation from the
+        least-squares optimum).
     box : (xmin, xmax, ymin, ymax), optional
         Bounds on A [m].
     l5_max, l2_max, l3_max : float, optional
-        Length limits [m].
+        Length limits [m] (override those of ``bounds``).
     min_transmission_angle : float, optional
-        mu_min [rad]: keep the transmission angle in [mu_min, pi - mu_min] over the whole
-        crank turn on every path (see :func:`inequalities`); None: no such constraint.
+        mu_min [rad] (see :mod:`pedalpath.fourbar.limits`); None: no such constraint.
+    bounds : Bounds, optional
+        Practical limits (l1_max, l4_max, D box, machine size) kept as inequalities.
+    max_iter : int
+        Levenberg-Marquardt iterations of the least-squares run.
+    others : tuple of MechanismArrays
+        Further starts (other Stage II optima).  Every start is screened by ``screen_iter``
+        iterations; the one with the least cost is continued to convergence.  It is kept
+        only where it beats ``mech``'s own start objective; else ``mech`` is refined alone.
+    screen_iter : int
+        Iterations of the screening runs.
 
     Returns
     -------
     RefineResult
+        The refined mechanism only where it lowers the objective and passes every check of
+        :func:`check_refined` (the Stage II constraints); else the start, with the reason.
     """
+    lim = _bounds(l5_max, l2_max, l3_max, min_transmission_angle, bounds)
+    starts = (mech,) + tuple(others)
+    setups = [_setup(mc, points, per_path, objective, box, lim) for mc in starts]
+    k = 0
+    if len(starts) > 1:
+        screens = [structured_lm(su.prob, su.z0, su.lo.size, su.lo, su.hi, screen_iter)
+                   for su in setups]
+        k = int(np.argmin([2 * r.cost for r in screens]))
+        z_first = screens[k].x
+    else:
+        z_first = setups[0].z0
+    res = _run(setups[k], z_first, starts[k], points, objective, lim, max_iter)
+    if k != 0 and not (res.improved and res.objective_end < setups[0].o_start * setups[0].L):
+        res = _run(setups[0], setups[0].z0, mech, points, objective, lim, max_iter)
+        k = 0
+    return dataclasses.replace(res, start=k)
+
+
+def _run(
+    su: _Setup, z_first: FloatArray, mech: MechanismArrays, points: FloatArray, objective: str,
+    lim: Bounds, max_iter: int,
+) -> RefineResult:
+    """Least squares (then minimax) from ``z_first``, checked (:func:`check_refined`)."""
     m, n = points.shape[:2]
-    L = float(np.ptp(points.reshape(-1, 2), axis=0).max())  # length scale
-    lay = Layout(per_path, m)
-    P = (points[..., 0] + 1j * points[..., 1]) / L
-    scaled = MechanismArrays(
-        mech.A / L, mech.l2 / L, mech.l3 / L, mech.l4 / L, mech.l5 / L, mech.beta, mech.D / L,
-        mech.mode,
-    )
-    theta0 = crank_at_points(scaled, points / L)
-    p0 = lay.pack(scaled)
-    npar = p0.size
-    is_angle = np.zeros(npar, dtype=bool)
-    pos = 0
-    for g, k in lay.sizes().items():
-        is_angle[pos : pos + k] = g == "beta"
-        pos += k
-    lim = (
-        None if l5_max is None else l5_max / L,
-        None if l2_max is None else l2_max / L,
-        None if l3_max is None else l3_max / L,
-        min_transmission_angle,
-    )
-    rho, margin = 100.0, 1e-3  # penalty weight and margin on the normalized inequalities
-
-    def model(z: FloatArray) -> tuple[ComplexArray, FloatArray]:
-        me = lay.unpack(z[:npar], mech.mode)
-        th = z[npar:].reshape(m, n)
-        Pm = trace(me, th)
-        return Pm - P, inequalities(me, *lim)
-
-    def resid(z: FloatArray) -> FloatArray:
-        d, g = model(z)
-        d = np.where(np.isnan(d), 10.0, d)
-        return np.concatenate([d.real.ravel(), d.imag.ravel(), rho * np.minimum(g - margin, 0.0)])
-
-    lo = np.full(npar + m * n, -np.inf)
-    hi = np.full(npar + m * n, np.inf)
-    if box is not None:
-        lo[:2] = [box[0] / L, box[2] / L]
-        hi[:2] = [box[1] / L, box[3] / L]
-    z0 = np.concatenate([p0, theta0.ravel()])
-    z0[:2] = np.clip(z0[:2], lo[:2], hi[:2])
-    start_e = point_errors(scaled, points / L, exact=True)
-
-    def obj(e: FloatArray) -> float:
-        return float(np.sqrt(np.mean(e**2))) if objective == "lsq" else float(e.max())
-
-    o_start = obj(start_e)
-    raw: list[OptimizeResult] = []
-    res = _structured_lm(resid, z0, npar, m * n, lo[:npar], hi[:npar])
-    raw.append(res)
-    z = res.x
+    npar = su.lo.size
+    L = su.L
+    raw = [structured_lm(su.prob, z_first, npar, su.lo, su.hi, max_iter)]
+    z = raw[0].x
     if objective == "minimax":
-        # Smooth p-norm continuation: minimize sum (e_j / s)^p, p = 8, 32, 128, each started from
-        # the previous optimum; s (the current largest error) keeps the weights O(1).  The
-        # residual of point j is (P_j - P(theta_j)) (e_j / s)^((p - 2) / 2), so the same
-        # structured Levenberg-Marquardt applies.  The best max error seen is kept.
-        best_z, best_max = z, float(np.abs(model(z)[0]).max())
-        for p_exp in (8.0, 32.0, 128.0):
-            s_ref = best_max
-
-            def resid_p(zz: FloatArray, p_exp: float = p_exp, s_ref: float = s_ref) -> FloatArray:
-                d, g = model(zz)
-                d = np.where(np.isnan(d), 10.0, d)
-                wt = (np.abs(d) / s_ref) ** ((p_exp - 2.0) / 2.0)
-                dw = d * wt
-                pen = rho * np.minimum(g - margin, 0.0)
-                return np.concatenate([dw.real.ravel(), dw.imag.ravel(), pen])
-
-            res_p = _structured_lm(resid_p, best_z, npar, m * n, lo[:npar], hi[:npar], 40)
-            raw.append(res_p)
-            d_p, g_p = model(res_p.x)
-            e_p = float(np.abs(d_p).max())
-            if np.isfinite(e_p) and e_p < best_max and np.all(g_p > 0):
-                best_z, best_max = res_p.x, e_p
-        z = best_z
-    out = lay.unpack(z[:npar], mech.mode)
-    out = MechanismArrays(
-        out.A * L, out.l2 * L, out.l3 * L, out.l4 * L, out.l5 * L, np.mod(out.beta, 2 * np.pi),
-        out.D * L, out.mode,
-    )
-    g_end = inequalities(out, l5_max, l2_max, l3_max, min_transmission_angle)
-    e_end = point_errors(out, points, exact=True) / L
-    o_end = obj(e_end)
-    if not np.all(g_end > 0):
+        z = _minimax(su.prob, z, npar, su.lo, su.hi, raw)
+    out = _scaled(su.prob.lay.unpack(z[:npar], mech.mode), L)
+    out = dataclasses.replace(out, beta=np.mod(out.beta, 2 * np.pi))
+    failed = check_refined(out, z[npar:].reshape(m, n), lim, points)
+    o_end = _objective(point_errors(out, points, exact=True) / L, objective)
+    g, _, _, names = inequality_rows(out.A, out.l2, out.l3, out.l4, out.l5, out.D, lim)
+    active = tuple(sorted({nm for gv, nm in zip(g / L, names, strict=True)
+                           if gv < 2 * MARGIN and nm in _PRACTICAL}))
+    o_start = su.o_start
+    if failed:
         return RefineResult(mech, False, o_start * L, o_start * L,
-                            "refined mechanism violates a constraint; kept Stage II", tuple(raw))
+                            "refined mechanism breaks " + "; ".join(failed) + "; kept Stage II",
+                            tuple(raw))
     if not np.isfinite(o_end) or o_end >= o_start:
         return RefineResult(mech, False, o_start * L, o_start * L,
                             "refinement did not lower the objective; kept Stage II", tuple(raw))
-    return RefineResult(out, True, o_start * L, o_end * L, "refined", tuple(raw))
+    return RefineResult(out, True, o_start * L, o_end * L, "refined", tuple(raw), active)
 
 
-def _structured_lm(
-    resid: Callable[[FloatArray], FloatArray],
-    z0: FloatArray,
-    npar: int,
-    npts: int,
-    lo: FloatArray,
-    hi: FloatArray,
-    max_iter: int = 300,
-) -> OptimizeResult:
-    """Levenberg-Marquardt for residuals ``[dx (npts), dy (npts), penalties]`` of
-    ``z = [parameters (npar), one crank angle per point (npts)]``.
+_PRACTICAL = (B_L1, B_L4, B_DBOX, B_SIZE)
 
-    Point j's residuals depend on the parameters and on its own crank angle only, so the
-    crank-angle block of the normal equations is diagonal and is eliminated by a Schur
-    complement: each iteration solves an ``npar x npar`` system.  The Jacobian is by central
-    differences (all crank angles perturbed at once).  Parameters are projected on
-    ``[lo, hi]``.
+
+def _minimax(
+    prob: _Problem, z: FloatArray, npar: int, lo: FloatArray, hi: FloatArray,
+    raw: list[OptimizeResult],
+) -> FloatArray:
+    """Smooth p-norm continuation from the least-squares optimum ``z``.
+
+    Minimize sum (e_j / s)^p, p = 8, 32, 128, each started from the previous optimum; s (the
+    current largest error) keeps the weights O(1).  The residual of point j is
+    (P(theta_j) - P_j) (e_j / s)^((p - 2) / 2), so the same structured Levenberg-Marquardt
+    applies.  The best max error seen with every inequality met is kept.
     """
-    z = z0.copy()
-    r = resid(z)
-    cost = float(r @ r)
-    lam = 1e-3
-    h = 1e-7
-    nfev = 1
-    nit = 0
-    message = "maximum iterations reached"
-    status = 0
-    for nit in range(1, max_iter + 1):  # noqa: B007
-        Jp = np.empty((r.size, npar))
-        for k in range(npar):
-            e = np.zeros_like(z)
-            e[k] = h
-            Jp[:, k] = (resid(z + e) - resid(z - e)) / (2 * h)
-        e = np.zeros_like(z)
-        e[npar:] = h
-        dth = (resid(z + e) - resid(z - e)) / (2 * h)
-        nfev += 2 * npar + 2
-        ax, ay = dth[:npts], dth[npts : 2 * npts]
-        Hpp = Jp.T @ Jp
-        Hpt = Jp[:npts].T * ax + Jp[npts : 2 * npts].T * ay  # (npar, npts)
-        Htt = ax * ax + ay * ay
-        gp = Jp.T @ r
-        gt = ax * r[:npts] + ay * r[npts : 2 * npts]
-        improved = False
-        for _ in range(30):
-            Htl = Htt * (1 + lam) + 1e-18
-            Hppl = Hpp + lam * np.diag(np.diag(Hpp)) + 1e-18 * np.eye(npar)
-            Sch = Hppl - (Hpt / Htl) @ Hpt.T  # Schur complement of the crank-angle block
-            rhs = -(gp - Hpt @ (gt / Htl))
-            try:
-                dp = np.linalg.solve(Sch, rhs)
-            except np.linalg.LinAlgError:
-                lam *= 10
-                continue
-            dt = -(gt + Hpt.T @ dp) / Htl
-            zn = z + np.concatenate([dp, dt])
-            zn[:npar] = np.clip(zn[:npar], lo, hi)
-            rn = resid(zn)
-            nfev += 1
-            cn = float(rn @ rn)
-            if np.isfinite(cn) and cn < cost:
-                improved = True
-                break
-            lam *= 4
-        if not improved:
-            message, status = "no further decrease", 2
-            break
-        rel = (cost - cn) / max(cost, 1e-300)
-        step = float(np.abs(zn - z).max())
-        z, r, cost = zn, rn, cn
-        lam = max(lam / 3, 1e-12)
-        if rel < 1e-12 or step < 1e-13 or cost < 1e-28:
-            message, status = "converged", 1
-            break
-    return OptimizeResult(
-        x=z, fun=r, cost=0.5 * cost, nit=nit, nfev=nfev, success=status > 0, status=status,
-        message=message,
-    )
+    def emax(zz: FloatArray) -> tuple[float, bool]:
+        lin = prob(zz, False)
+        e = np.hypot(lin.r_pts[0], lin.r_pts[1])
+        return float(e.max()), bool(np.all(lin.r_pen == 0) and np.all(lin.r_pts[2] == 0))
+
+    best_z, (best_max, _) = z, emax(z)
+    for p_exp in (8.0, 32.0, 128.0):
+        pp = dataclasses.replace(prob, p_exp=p_exp, s_ref=best_max)
+        res = structured_lm(pp, best_z, npar, lo, hi, 40)
+        raw.append(res)
+        e_p, ok = emax(res.x)
+        if np.isfinite(e_p) and e_p < best_max and ok:
+            best_z, best_max = res.x, e_p
+    return best_z
+
+

@@ -1,0 +1,272 @@
+"""The driving dyad A-B-P of Vilas & Ghosal for one crank pivot: the distance extremes
+(eq. (1)), the Stage I costs (eqs. (8), (13), (20)), the dyad lengths (eqs. (7), (12),
+sec. 3.3), the crank angles (eqs. (3)-(4)) with constraint (10), and the dyad case a pivot
+allows (sec. 2: A inside the paths if l2 > l5, outside if l2 < l5).
+
+References
+----------
+C. P. Vilas, A. Ghosal, "Optimal synthesis of adjustable planar four-bar crank-rocker type
+mechanisms for approximate multi-path generation", secs. 2, 3.1-3.3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pedalpath.fourbar._synth_kernels import annulus_kernel
+
+FloatArray = NDArray[np.float64]
+
+
+#: Stage I formulations: which dyad length is shared by all paths.
+KIND_CRANK = "crank_length"  # Type I: l5 shared, l2 per path (eqs. 7-8)
+KIND_L5 = "l5_length"  # Type II: l2 shared, l5 per path (eqs. 12-13)
+KIND_DRIVEN = "driven"  # driven-side types: l2 and l5 shared (eq. 20)
+
+
+#: Dyad cases of sec. 2: A outside the paths (l2 < l5) or inside (l2 > l5).
+CASE_LT = "l2<l5"
+CASE_GT = "l2>l5"
+
+
+def distance_extremes(points: FloatArray, A: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Largest and smallest distance of each path from each pivot, eq. (1).
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, N, 2)
+        Path points [m].
+    A : ndarray, shape (G, 2)
+        Candidate crank pivots [m].
+
+    Returns
+    -------
+    lmax, lmin : ndarray, shape (G, m)
+        ``max_j |A P_j|`` and ``min_j |A P_j|`` per pivot and path [m].
+    """
+    A = np.asarray(A, dtype=float)
+    lmax = np.empty((A.shape[0], points.shape[0]))
+    lmin = np.empty_like(lmax)
+    annulus_kernel(np.ascontiguousarray(points[..., 0]), np.ascontiguousarray(points[..., 1]),
+                   np.ascontiguousarray(A[:, 0]), np.ascontiguousarray(A[:, 1]), lmax, lmin)
+    return lmax, lmin  # Vilas & Ghosal eq. (1), the numba twin of geometry.dyad_annulus
+
+
+def _pair_sum(x: FloatArray) -> FloatArray:
+    """``sum_{i<j} (x_i - x_j)^2`` over the last axis, as ``m * sum (x - mean)^2``."""
+    m = x.shape[-1]
+    return m * np.sum((x - x.mean(axis=-1, keepdims=True)) ** 2, axis=-1)
+
+
+def stage1_cost(lmax: FloatArray, lmin: FloatArray, kind: str, case: str = CASE_LT) -> FloatArray:
+    """Stage I cost S from the distance extremes, vectorized over pivots.
+
+    Parameters
+    ----------
+    lmax, lmin : ndarray, shape (..., m)
+        Distance extremes of every path from the pivot, eq. (1) [m].
+    kind : str
+        ``"crank_length"`` (eq. 8), ``"l5_length"`` (eq. 13) or ``"driven"`` (eq. 20).
+    case : str
+        ``"l2<l5"`` or ``"l2>l5"``.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        S [m^2].
+
+    Notes
+    -----
+    With ``l_5^i = (l_max^i + l_min^i)/2`` and ``l_5 = max_i l_5^i`` (eq. 7), the second sum of
+    eq. (8) is ``sum_k (l_21^k - l_2^k)^2 = sum_k (l_5^k - l_5)^2``; eq. (13) likewise gives
+    ``sum_k (l_2^k - l_2)^2``.  For ``l2 > l5`` the half-sum and the half-difference exchange
+    roles (sec. 3.3, last paragraph).
+    """
+    if kind == KIND_DRIVEN:
+        return _pair_sum(lmax) + _pair_sum(lmin)  # Vilas & Ghosal eq. (20)
+    use_sum = (kind == KIND_CRANK) == (case == CASE_LT)
+    shared = 0.5 * (lmax + lmin) if use_sum else 0.5 * (lmax - lmin)  # eq. (7) / eq. (12)
+    top = shared.max(axis=-1, keepdims=True)
+    return _pair_sum(shared) + np.sum((top - shared) ** 2, axis=-1)  # eqs. (8), (13)
+
+
+def dyad_lengths(
+    lmax: FloatArray, lmin: FloatArray, kind: str, case: str
+) -> tuple[FloatArray, FloatArray]:
+    """Crank length l2 and length l5 per path for one pivot, eqs. (7), (12) and sec. 3.3.
+
+    Parameters
+    ----------
+    lmax, lmin : ndarray, shape (..., m)
+        Distance extremes, eq. (1) [m].
+    kind, case : str
+        Formulation and dyad case.
+
+    Returns
+    -------
+    l2, l5 : ndarray, shape (..., m)
+        [m].
+
+    Notes
+    -----
+    The paper allows either ``l_21 = l_max - l_5`` or ``l_22 = l_5 - l_min`` (footnote 2).
+    We take the one tangent to the *inner* circle, ``l_2^i = l_5 - l_min^i`` (Type I) and
+    ``l_5^i = l_2 + l_min^i`` (Type II), because it is the choice for which every path point
+    is reachable (the outer circle then encloses ``l_max^i``); it is also the choice that
+    reproduces the crank lengths printed in sec. 5.1.
+    """
+    lmax = np.asarray(lmax, dtype=float)
+    lmin = np.asarray(lmin, dtype=float)
+    hs = 0.5 * (lmax + lmin)
+    hd = 0.5 * (lmax - lmin)
+    if kind == KIND_DRIVEN:
+        big = lmax.max(axis=-1, keepdims=True)
+        small = lmin.min(axis=-1, keepdims=True)
+        a = np.broadcast_to(0.5 * (big - small), lmax.shape)  # sec. 3.3, l2 (l2 < l5)
+        b = np.broadcast_to(0.5 * (big + small), lmax.shape)  # sec. 3.3, l5
+        return (a.copy(), b.copy()) if case == CASE_LT else (b.copy(), a.copy())
+    if kind == KIND_CRANK:
+        if case == CASE_LT:
+            l5 = np.broadcast_to(hs.max(axis=-1, keepdims=True), lmax.shape)  # eq. (7)
+            return l5 - lmin, l5.copy()  # eq. (7), l_22 = l5 - l_min
+        l5 = np.broadcast_to(hd.max(axis=-1, keepdims=True), lmax.shape)
+        return lmin + l5, l5.copy()  # l2 > l5: l2 = l_min + l5
+    if case == CASE_LT:
+        l2 = np.broadcast_to(hd.max(axis=-1, keepdims=True), lmax.shape)  # eq. (12)
+        return l2.copy(), l2 + lmin  # eq. (12), l_52 = l2 + l_min
+    l2 = np.broadcast_to(hs.max(axis=-1, keepdims=True), lmax.shape)
+    return l2.copy(), l2 - lmin  # l2 > l5: l5 = l2 - l_min
+
+
+def crank_angles(
+    points: FloatArray, A: FloatArray, l2: float, l5: float, sense: int
+) -> tuple[FloatArray, bool]:
+    """Crank angle along one path on the branch of eq. (3) that turns in ``sense``.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+        Path points in order [m].
+    A : ndarray, shape (2,)
+        Crank pivot [m].
+    l2, l5 : float
+        Dyad lengths [m].
+    sense : int
+        +1 counter-clockwise crank, -1 clockwise (the two conditions of eq. (10)).
+
+    Returns
+    -------
+    theta : ndarray, shape (N,)
+        Crank angle in [0, 2 pi) [rad] (eq. 3).
+    ok : bool
+        Whether constraint (10) holds in that sense, including the closing step N -> 1, with
+        exactly one crank turn per path.
+
+    Notes
+    -----
+    ``theta = alpha +- gamma`` (eqs. 3-4); the sign flips where the path touches the outer and
+    the inner workspace circle (the points of largest and smallest ``|AP|``), sec. 2.  The two
+    assignments of the signs to the two arcs are mirror-image dyads whose cranks turn in
+    opposite senses; the one turning in ``sense`` is returned.
+    """
+    theta, ok = crank_angles_batch(points[None], A, np.array([l2]), np.array([l5]))
+    k = 0 if sense > 0 else 1
+    if ok[k, 0]:
+        return theta[k, 0], True
+    return theta[2, 0], False
+
+
+def crank_angles_batch(
+    points: FloatArray, A: FloatArray, l2: FloatArray, l5: FloatArray
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """:func:`crank_angles` for m paths and both senses at once.
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, N, 2)
+    A : ndarray, shape (2,)
+    l2, l5 : ndarray, shape (m,)
+
+    Returns
+    -------
+    theta : ndarray, shape (3, m, N)
+        Crank angles in [0, 2 pi) turning counter-clockwise (row 0), clockwise (row 1), and the
+        branch assignment starting at the l_max touch (row 2, returned where neither turns
+        monotonically) [rad].
+    ok : ndarray of bool, shape (2, m)
+        Constraint (10) in the counter-clockwise (row 0) and clockwise (row 1) sense.
+    """
+    d = points - A
+    lp = np.hypot(d[..., 0], d[..., 1])
+    alpha = np.arctan2(d[..., 1], d[..., 0])  # Vilas & Ghosal eq. (3), alpha_i
+    l2c, l5c = l2[:, None], l5[:, None]
+    cosg = (l2c * l2c + lp * lp - l5c * l5c) / (2.0 * l2c * lp)
+    gamma = np.arccos(np.clip(cosg, -1.0, 1.0))  # Vilas & Ghosal eq. (4)
+    n = lp.shape[1]
+    jmax, jmin = np.argmax(lp, axis=1)[:, None], np.argmin(lp, axis=1)[:, None]
+    idx = np.arange(n)[None, :]
+    on_arc = ((idx - jmax) % n) < ((jmin - jmax) % n)  # from the l_max touch to the l_min one
+    bg = np.where(on_arc, 1.0, -1.0) * gamma
+    out = np.empty((3,) + lp.shape)
+    ok = np.zeros((2, lp.shape[0]), dtype=bool)
+    out[2] = np.mod(alpha + bg, 2 * np.pi)
+    for s in (1.0, -1.0):
+        theta = alpha + s * bg  # Vilas & Ghosal eq. (3)
+        step = np.angle(np.exp(1j * (np.roll(theta, -1, axis=1) - theta)))
+        tot = step.sum(axis=1)
+        for k, sense in enumerate((1.0, -1.0)):
+            good = np.all(sense * step > 0.0, axis=1) & (np.abs(tot - sense * 2 * np.pi) < 1e-6)
+            new = good & ~ok[k]
+            out[k][new] = np.mod(theta[new], 2 * np.pi)  # Vilas & Ghosal eq. (10)
+            ok[k] |= good
+    for k in range(2):
+        out[k][~ok[k]] = out[2][~ok[k]]
+    return out, ok
+
+
+def winding_numbers(points: FloatArray, A: FloatArray) -> NDArray[np.int_]:
+    """Winding number of every closed path about the point A, shape (m,).
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, N, 2)
+        Points of each closed path [m].
+    A : ndarray, shape (2,)
+        The point [m].
+
+    Returns
+    -------
+    ndarray of int, shape (m,)
+        Winding numbers.
+    """
+    z = (points[..., 0] - A[0]) + 1j * (points[..., 1] - A[1])
+    turn = np.angle(np.roll(z, -1, axis=1) / z).sum(axis=1)
+    return np.rint(turn / (2 * np.pi)).astype(int)
+
+
+def dyad_case(points: FloatArray, A: FloatArray) -> str | None:
+    """The dyad case a pivot allows (sec. 2): ``"l2>l5"`` if A is inside every path,
+    ``"l2<l5"`` if outside every path, None if inside some and outside others.
+
+    With l2 > l5 the angle of AP follows the crank through a full turn, so A must be inside
+    the path; with l2 < l5 it follows the coupler, which only oscillates, so A is outside.
+
+    Parameters
+    ----------
+    points : ndarray, shape (m, N, 2)
+        Points of each closed path [m].
+    A : ndarray, shape (2,)
+        Candidate crank pivot [m].
+
+    Returns
+    -------
+    str or None
+        The dyad case.
+    """
+    w = winding_numbers(points, A)
+    if np.all(w == 0):
+        return CASE_LT
+    if np.all(np.abs(w) == 1):
+        return CASE_GT
+    return None
