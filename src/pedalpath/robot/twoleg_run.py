@@ -1,0 +1,398 @@
+"""Two-leg runs of a simulation design in the three modes, and their analysis.
+
+``single`` is today's one-leg machine with the reference (left) leg; ``dependent`` the two
+units on one shaft (:mod:`pedalpath.robot.twoleg`); ``independent`` two complete one-leg
+robots (:func:`pedalpath.robot.simulate.simulate` each, own flywheel and damper).  DeJong
+2011 sec. 2: a robot "can interact with only one leg, both legs independently, or both legs
+dependently".  The legs' machines and forces: :mod:`pedalpath.robot.twoleg_setup`.
+
+Energy: each leg's (and the machine's) work-energy balance over the analysed cycles is a
+check that can fail: ``Delta (T + V)`` from the numpy model against the works of the
+powers, integrated by the RK4 weights of the dependent kernel or by Simpson's rule on a
+one-leg run's samples, passing below ``ENERGY_TOL`` of the energy throughput.
+
+References
+----------
+.. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A Cyclic Robot for Lower Limb
+   Exercise", J. Mech. Des. 133 (2011), doi:10.1115/1.4004648, sec. 2, 5, 6.2.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from pedalpath.exceptions import Cancelled, DesignError
+from pedalpath.robot.analysis import ActuatorRating, analyze
+from pedalpath.robot.control import PathController
+from pedalpath.robot.device import Differential
+from pedalpath.robot.simulate import SimulationResult, simulate
+from pedalpath.robot.twoleg import DependentResult, LegModel, simulate_dependent
+from pedalpath.robot.twoleg_setup import (
+    MODES,
+    LegOutcome,
+    LegSpec,
+    LegsSpec,
+    leg_users,
+    prepare_leg,
+)
+from pedalpath.robot.user import UserForce
+
+__all__ = ["ENERGY_TOL", "MODES", "LegOutcome", "LegSpec", "LegsSpec", "TwoLegResult",
+           "rating_dict", "run_two_legs"]
+RPM = 2.0 * math.pi / 60.0  # [rad/s] per rpm
+#: The energy balance passes when |Delta E - W| is below this fraction of the energy
+#: throughput (sum of |works|) over the analysed window.
+ENERGY_TOL = 1e-5
+
+
+def _fluctuation(w: np.ndarray) -> float:
+    a = np.abs(w)
+    return float((a.max() - a.min()) / a.mean())
+
+
+def _balance(delta_e: float, works: dict[str, float]) -> dict[str, float | bool]:
+    w = float(sum(works.values()))
+    through = float(sum(abs(v) for v in works.values())) or 1.0
+    res = delta_e - w
+    out: dict[str, float | bool] = {"delta_energy_j": delta_e, "work_j": w, "residual_j": res,
+                                    "relative_residual": abs(res) / through}
+    out.update({f"{k}_work_j": v for k, v in works.items()})
+    out["passed"] = bool(abs(res) / through < ENERGY_TOL)
+    return out
+
+
+def _simpson(y: np.ndarray, dt: float) -> float:
+    """Composite Simpson integral of equally spaced samples (odd count: exact to O(dt^4))."""
+    from scipy.integrate import simpson
+
+    return float(simpson(y, dx=dt))
+
+
+def _single_balance(r: SimulationResult, sl: slice) -> dict[str, float | bool]:
+    """Work-energy balance of a one-leg run over ``sl`` (Simpson quadrature of the powers)."""
+    E = r.kinetic_energy[sl] + r.potential_energy[sl]
+    b_w2 = r.tau_damper[sl] * r.omega34[sl, 0]
+    works = {"user": _simpson(r.user_power[sl], r.dt),
+             "damper": _simpson(b_w2, r.dt),
+             "actuator_3": _simpson(r.power[sl, 2] - b_w2, r.dt),
+             "actuator_4": _simpson(r.power[sl, 3], r.dt)}
+    return _balance(float(E[-1] - E[0]), works)
+
+
+ProgressFn = Callable[[float, str], None]
+CancelFn = Callable[[], bool]
+
+
+def _check(cancel: CancelFn | None, stage: str) -> None:
+    if cancel is not None and cancel():
+        raise Cancelled(f"cancelled before {stage}")
+
+
+def _controller(base: PathController, spec: LegSpec) -> PathController:
+    kw: dict[str, Any] = {}
+    if spec.stiffness is not None:
+        kw["stiffness"] = spec.stiffness
+    if spec.damping is not None:
+        kw["damping"] = spec.damping
+    if spec.projection is not None:
+        kw["projection"] = spec.projection
+    return replace(base, **kw)
+
+
+def _odd(sl: slice, n: int) -> slice:
+    a, b = sl.start or 0, min(sl.stop if sl.stop is not None else n, n)
+    return slice(a, b if (b - a) % 2 == 1 else b - 1)
+
+
+@dataclass(frozen=True)
+class TwoLegResult:
+    """A run of one of the three modes (SI); :meth:`to_dict` is the ``legs`` JSON object.
+
+    Attributes
+    ----------
+    mode : str
+    left, right : LegOutcome or None
+        ``right`` is None in single mode.
+    dependent : DependentResult or None
+        The machine's run (dependent mode).
+    shaft : Differential or None
+        Shaft flywheel and damper (dependent mode).
+    shaft_rating : ActuatorRating or None
+        The shared actuator 3 (damper + both controllers' tau3), dependent mode.
+    energy_balance : dict
+        Work-energy balance of the whole machine over the analysed window.
+    speed_fluctuation : float
+        ``(max - min) / mean`` of |theta3'| over the window (largest leg if independent).
+    strong_to_weak_energy : float or None
+        Net energy per cycle [J] flowing through the shaft into the weaker leg's unit
+        (positive: the weak side is carried on balance; negative: it still feeds the
+        shaft; dependent mode only).  JSON ``weak_side_net_shaft_energy_j``.
+    strong_to_weak_gross : float or None
+        Energy per cycle [J] the weaker leg's unit draws from the shaft (the positive part
+        of the shaft's power into it), which the stronger leg and the flywheel supply.
+        JSON ``strong_to_weak_energy_j``.
+    weak_side : str or None
+    cadence : float
+        Mean |theta3'| over the window [rad/s] (left leg's in independent mode).
+    """
+
+    mode: str
+    left: LegOutcome
+    right: LegOutcome | None
+    dependent: DependentResult | None
+    shaft: Differential | None
+    shaft_rating: ActuatorRating | None
+    energy_balance: dict[str, float | bool]
+    speed_fluctuation: float
+    strong_to_weak_energy: float | None
+    strong_to_weak_gross: float | None
+    weak_side: str | None
+    cadence: float
+
+    @property
+    def legs(self) -> tuple[LegOutcome, ...]:
+        return (self.left,) if self.right is None else (self.left, self.right)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``legs`` object of ``robot simulate --json`` (units in the key names)."""
+        out: dict[str, Any] = {
+            "mode": self.mode, "cadence_rpm": self.cadence / RPM,
+            "speed_fluctuation": self.speed_fluctuation,
+            "strong_to_weak_energy_j": self.strong_to_weak_gross,
+            "weak_side_net_shaft_energy_j": self.strong_to_weak_energy,
+            "weak_leg": self.weak_side,
+            "energy_balance": self.energy_balance,
+            "left": _leg_dict(self.left, self.mode),
+            "right": None if self.right is None else _leg_dict(self.right, self.mode),
+        }
+        if self.shaft is not None and self.shaft_rating is not None:
+            out["shaft"] = {"flywheel_inertia": self.shaft.flywheel_inertia,
+                            "damping": self.shaft.damping}
+            out["actuators"] = {"3": rating_dict(self.shaft_rating)}
+        return out
+
+
+def rating_dict(v: ActuatorRating) -> dict[str, float]:
+    """An actuator rating as in ``robot simulate --json`` (W, N m, rad/s, J).
+
+    Parameters
+    ----------
+    v : ActuatorRating
+        The rating.
+
+    Returns
+    -------
+    dict of str to float
+        Its fields in SI.
+    """
+    return {"peak_power_w": v.peak_power, "peak_torque_nm": v.peak_torque,
+            "peak_speed_rad_s": v.peak_speed, "corner_power_w": v.corner_power,
+            "mean_power_w": v.mean_power, "max_power_w": v.max_power,
+            "min_power_w": v.min_power, "net_energy_per_cycle_j": v.net_energy_per_cycle,
+            "storage_energy_j": v.storage_energy}
+
+
+def _leg_dict(o: LegOutcome, mode: str) -> dict[str, Any]:
+    a = o.analysis
+    keys = ("1", "2", "4") if mode == "dependent" else ("1", "2", "3", "4")
+    period = 2.0 * math.pi / a.cadence if a.cadence > 0 else float("nan")
+    return {
+        "strength": o.spec.strength,
+        "peak_angle_deg": (math.degrees(o.spec.peak_angle) if o.spec.peak_angle is not None
+                           else None),
+        "user_power_w": a.user_power,
+        "net_energy_per_cycle_j": a.user_power * period,
+        "max_path_error_mm": a.max_path_error * 1e3,
+        "rms_path_error_mm": a.rms_path_error * 1e3,
+        "actuators": {k: rating_dict(a.ratings[k]) for k in keys},
+        "cadence_rpm": a.cadence / RPM,
+        "speed_fluctuation": o.speed_fluctuation,
+        "shaft_energy_per_cycle_j": o.shaft_energy_per_cycle,
+        "power_identity_max_error_w": a.power_identity_max_error,
+        "energy_balance": o.energy_balance,
+        "crank_radii_m": [o.device.crank1.radius, o.device.crank2.radius],
+        "rod_lengths_m": [o.device.crank1.rod_length, o.device.crank2.rod_length],
+        "controller": {"stiffness": o.controller.stiffness, "damping": o.controller.damping,
+                       "projection": o.controller.projection.value},
+    }
+
+
+def run_two_legs(sim_design: Any, legs: LegsSpec, *, progress: ProgressFn | None = None,
+                 cancel: CancelFn | None = None) -> TwoLegResult:
+    """Run a simulation design in the mode of ``legs`` (DeJong 2011 sec. 2, 5, 6).
+
+    Parameters
+    ----------
+    sim_design : SimulationDesign
+        :func:`pedalpath.design.simulate.parse_simulation_design` of the file without
+        its ``[legs]`` table.
+    legs : LegsSpec
+        :func:`pedalpath.design.legs.parse_legs` of the ``[legs]`` table.
+    progress : callable, optional
+        ``progress(fraction, stage_text)``.
+    cancel : callable, optional
+        Polled at stage boundaries; raises :class:`pedalpath.exceptions.Cancelled` (also
+        ``pedalpath.jobs.Cancelled``) when true.
+    """
+    if legs.mode not in MODES:
+        raise DesignError(f"legs.mode: {legs.mode!r}; expected one of "
+                          + ", ".join(map(repr, MODES)), field="legs.mode")
+
+    def prog(f: float, text: str) -> None:
+        if progress is not None:
+            progress(f, text)
+
+    _check(cancel, "preparing the legs")
+    specs = (legs.left, legs.right)
+    sides = ("left",) if legs.mode == "single" else ("left", "right")
+    prepared = [prepare_leg(sim_design, specs[i], s) for i, s in enumerate(sides)]
+    prog(0.1, "legs prepared")
+    users = leg_users(sim_design, legs, prepared + prepared[:1] * (2 - len(prepared)))
+    ctls = [_controller(sim_design.controller, specs[i]) for i in range(len(sides))]
+    s = sim_design.simulation
+    if len({jp.direction for _d, jp, _r, _p in prepared}) > 1:
+        raise DesignError("legs.right.path: its cranks turn the other way from the left's; "
+                          "expected both paths run in the same sense (one shaft)",
+                          field="legs.right.path")
+    _check(cancel, "simulation")
+    if legs.mode == "dependent":
+        return _run_dependent(sim_design, legs, prepared, users, ctls, prog)
+    results = []
+    for i, (dev, jp, ref, path) in enumerate(prepared):
+        sp = specs[i]
+        df = dev.differential
+        if legs.mode == "independent":
+            df = replace(df, flywheel_inertia=(sp.flywheel_inertia if sp.flywheel_inertia
+                                               is not None else df.flywheel_inertia),
+                         damping=(sp.shaft_damping if sp.shaft_damping is not None
+                                  else df.damping))
+            dev = replace(dev, differential=df)
+            prepared[i] = (dev, jp, ref, path)
+        res = simulate(dev, ref, users[i], ctls[i], cycles=s.cycles, rate=s.rate,
+                       method=s.method, initial_cadence=s.initial_cadence,
+                       theta3_start=jp.theta3[0] + s.theta3_start + math.pi * i,  # half a turn
+                       direction=jp.direction,
+                       desired_path=path, gravity=s.gravity, steady_tol=s.steady_tol)
+        results.append(res)
+        prog(0.2 + 0.7 * (i + 1) / len(prepared), f"{sides[i]} leg simulated")
+        _check(cancel, "analysis")
+    outs = []
+    for i, res in enumerate(results):
+        sl = res.window(s.analysis_cycles)
+        an = analyze(res, s.analysis_cycles)
+        dev, jp, ref, _path = prepared[i]
+        outs.append(LegOutcome(sides[i], specs[i], dev, jp, ref, users[i], ctls[i], res, an,
+                               _fluctuation(res.omega34[sl, 0]),
+                               _single_balance(res, _odd(sl, res.t.size)), None))
+    total = _sum_balances([o.energy_balance for o in outs])
+    prog(1.0, "done")
+    return TwoLegResult(legs.mode, outs[0], outs[1] if len(outs) > 1 else None, None, None,
+                        None, total, max(o.speed_fluctuation for o in outs), None, None, None,
+                        outs[0].analysis.cadence)
+
+
+def _sum_balances(bs: list[dict[str, float | bool]]) -> dict[str, float | bool]:
+    keys = [k for k in bs[0] if k.endswith("_work_j")]
+    works = {k[: -len("_work_j")]: float(sum(float(b.get(k, 0.0)) for b in bs)) for k in keys}
+    return _balance(float(sum(float(b["delta_energy_j"]) for b in bs)), works)
+
+
+def _rating(name: str, tau: np.ndarray, w: np.ndarray, t: np.ndarray,
+            cycles: int) -> ActuatorRating:
+    """:class:`ActuatorRating` of a torque/speed series (as :func:`analysis.analyze`)."""
+    p = tau * w  # DeJong eq. (6)
+    span = float(t[-1] - t[0])
+    e = np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(t))])
+    mean = float(e[-1] / span)
+    pt, ps = float(np.max(np.abs(tau))), float(np.max(np.abs(w)))
+    return ActuatorRating(name, float(np.max(np.abs(p))), pt, ps, pt * ps, mean,
+                          mean * span / cycles, float(np.max(p)), float(np.min(p)),
+                          float(np.ptp(e)))
+
+
+def _stable_rate(models: list[LegModel], shaft: Differential, rate: float,
+                 gravity: float) -> float:
+    """The RK4 rate [Hz]: ``rate``, raised to the stable rate of the stiffer leg's phase loop
+    (:func:`pedalpath.robot.simulate.choose_rate` on each unit with the shaft's flywheel)."""
+    try:
+        from pedalpath.robot.simulate import choose_rate
+    except ImportError:  # a pedalpath without the derived step limits: run as asked
+        return rate
+    out = rate
+    for m in models:
+        dev = replace(m.device, differential=replace(m.device.differential,
+                                                     flywheel_inertia=shaft.flywheel_inertia,
+                                                     damping=shaft.damping))
+        out = max(out, choose_rate(dev, m.reference, m.controller, rate, gravity=gravity)[0])
+    return out
+
+
+def _run_dependent(design: Any, legs: LegsSpec, prepared: list[tuple[Any, ...]],
+                   users: list[UserForce], ctls: list[PathController],
+                   prog: Callable[[float, str], None]) -> TwoLegResult:
+    from pedalpath.robot.twoleg import leg_energy, leg_params
+
+    s = design.simulation
+    if s.method != "rk4":
+        raise DesignError(f"simulation.method: {s.method!r} with legs.mode = 'dependent'; "
+                          "expected 'rk4'", field="simulation.method")
+    base = prepared[0][0].differential
+    shaft = Differential(legs.flywheel_inertia if legs.flywheel_inertia is not None
+                         else base.flywheel_inertia,
+                         legs.damping if legs.damping is not None else base.damping)
+    models = [LegModel(dev, ref, users[i], ctls[i], path)
+              for i, (dev, _jp, ref, path) in enumerate(prepared)]
+    jp0 = prepared[0][1]
+    rate = _stable_rate(models, shaft, s.rate, s.gravity)
+    kw = dict(rate=rate, initial_cadence=s.initial_cadence, direction=jp0.direction,
+              gravity=s.gravity, steady_tol=s.steady_tol)
+    th0 = float(jp0.theta3[0] + s.theta3_start)
+    simulate_dependent(models[0], models[1], shaft, duration=2.0 / s.rate, theta3_start=th0,
+                       **kw)  # compile (or load) the kernels first
+    r = simulate_dependent(models[0], models[1], shaft,
+                           duration=s.cycles * 2.0 * math.pi / s.initial_cadence,
+                           theta3_start=th0, **kw)
+    prog(0.9, "machine simulated")
+    nc = s.analysis_cycles
+    sl = r.window(nc)
+    i0, i1 = sl.start, min(sl.stop, r.t.size) - 1
+    ncyc = max(1, min(nc, r.legs[0].cycle_cadence.size))
+    W = r.works[i1] - r.works[i0]
+    ps = [leg_params(m.device, s.gravity) for m in models]
+    outs = []
+    dE_legs = []
+    for i, side in enumerate(("left", "right")):
+        E = leg_energy(ps[i], r.z[[i0, i1]], r.zd[[i0, i1]], i)
+        dE_legs.append(float(E[1] - E[0]))
+        bal = _balance(dE_legs[-1], {"user": float(W[3 * i]), "controller": float(W[3 * i + 1]),
+                                     "shaft": float(W[3 * i + 2])})
+        res = r.legs[i]
+        dev, jp, ref, _p = prepared[i]
+        outs.append(LegOutcome(side, (legs.left, legs.right)[i], dev, jp, ref, users[i],
+                               ctls[i], res, analyze(res, nc), _fluctuation(r.zd[sl, 0]), bal,
+                               float(W[3 * i + 2]) / ncyc))
+    dKE = 0.5 * shaft.flywheel_inertia * float(r.zd[i1, 0] ** 2 - r.zd[i0, 0] ** 2)
+    total = _balance(dE_legs[0] + dE_legs[1] + dKE,
+                     {"user": float(W[0] + W[3]), "controller": float(W[1] + W[4]),
+                      "damper": float(W[6])})
+    total["flywheel_delta_energy_j"] = dKE
+    P = r.legs[0].power[sl] + r.legs[1].power[sl]
+    total["power_identity_max_error_w"] = float(np.max(np.abs(P[:, 0] + P[:, 1] - P[:, 2]
+                                                              - P[:, 3])))
+    tau3 = r.ctrl[sl, 0] + r.ctrl[sl, 2] - shaft.damping * r.zd[sl, 0]
+    rating3 = _rating("3", tau3, r.zd[sl, 0], r.t[sl], ncyc)
+    sw = [o.spec.strength for o in outs]
+    wk = [o.analysis.user_power for o in outs]
+    weak = int(np.argmin(sw)) if sw[0] != sw[1] else int(np.argmin(wk))
+    p_in = r.shaft_torque[sl, weak] * r.zd[sl, 0]
+    gross = float(np.sum(0.5 * (np.maximum(p_in[1:], 0) + np.maximum(p_in[:-1], 0))
+                         * np.diff(r.t[sl]))) / ncyc
+    prog(1.0, "done")
+    return TwoLegResult("dependent", outs[0], outs[1], r, shaft, rating3, total,
+                        _fluctuation(r.zd[sl, 0]), float(W[3 * weak + 2]) / ncyc, gross,
+                        ("left", "right")[weak], float(np.mean(np.abs(r.zd[sl, 0]))))
