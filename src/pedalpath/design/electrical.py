@@ -1,0 +1,121 @@
+"""Schema of the ``[electrical]`` table: the drives and the DC bus (:mod:`pedalpath.robot.bus`).
+
+Strict: unknown keys are errors, every error is one line naming the key.  Units: V, F,
+ohm, N m/A, N m s/rad, N m, W, s.  Layout::
+
+    [electrical]
+    layout = "34"              # drives on 3 and 4 | "12": on 1 and 2 (DeJong eq. (2))
+    damper = "regenerative"    # the damper on 3 feeds the bus | "passive": a brake (heat)
+    capacitance = 0.0188       # F
+    voltage = 48.0             # V, nominal (default initial_voltage)
+    v_min = 44.0               # V, the wall supply holds the bus here
+    v_max = 56.0               # V, the brake chopper burns the surplus above
+    v_undervoltage = 36.0      # V, the drives trip below: the supervisor brakes
+    initial_voltage = 48.0     # V (default: voltage)
+    wall = true                # a wall supply is connected
+    wall_efficiency = 0.90     # AC mains to the DC bus
+    auxiliary_w = 5.0          # W, console and controller electronics on the bus
+    startup_s = 60.0           # s (default: the first workout segment / the unanalysed cycles)
+    mains_failure_s = 60.0     # s, time of the mains failure scenario (default: startup)
+    sweep_efficiencies = [0.6, 0.8, 0.98]   # report DeJong's passivity sweep over these
+
+    [electrical.motor3]        # motor1 / motor2 with layout = "12"
+    torque_constant = 0.5      # N m/A
+    resistance = 0.2           # ohm
+    gear_ratio = 9.33          # motor turns per joint turn
+    gear_efficiency = 0.96
+    viscous_friction = 1e-4    # N m s/rad at the motor shaft
+    coulomb_friction = 0.02    # N m at the motor shaft
+    drive_efficiency = 0.96    # inverter
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pedalpath.design.common import Table
+from pedalpath.exceptions import DesignError
+from pedalpath.robot.bus import DAMPERS, LAYOUTS, Electrical, Motor
+
+__all__ = ["parse_electrical", "parse_motor"]
+
+
+def parse_motor(t: Table) -> Motor:
+    """One ``[electrical.motorN]`` table."""
+    m = Motor(
+        torque_constant=t.get_float("torque_constant", min=0.0, min_inclusive=False,
+                                    unit="N m/A"),
+        resistance=t.get_float("resistance", min=0.0, unit="ohm"),
+        gear_ratio=t.get_float("gear_ratio", 1.0, min=0.0, min_inclusive=False, max=1e4),
+        gear_efficiency=t.get_float("gear_efficiency", 1.0, min=0.0, min_inclusive=False,
+                                    max=1.0),
+        viscous_friction=t.get_float("viscous_friction", 0.0, min=0.0, unit="N m s/rad"),
+        coulomb_friction=t.get_float("coulomb_friction", 0.0, min=0.0, unit="N m"),
+        drive_efficiency=t.get_float("drive_efficiency", 1.0, min=0.0, min_inclusive=False,
+                                     max=1.0),
+    )
+    t.finish()
+    return m
+
+
+def _efficiencies(t: Table) -> tuple[float, ...] | None:
+    v = t.get_raw("sweep_efficiencies", None)
+    if v is None:
+        return None
+    k = t.key("sweep_efficiencies")
+    ok = isinstance(v, list) and 0 < len(v) <= 50 and all(
+        isinstance(e, (int, float)) and not isinstance(e, bool) and 0.0 < e <= 1.0 for e in v)
+    if not ok or sorted(v) != v:
+        raise DesignError(f"{k}: {v!r}; expected an increasing list of 1 to 50 efficiencies "
+                          "in (0, 1]", field=k)
+    return tuple(float(e) for e in v)
+
+
+def parse_electrical(data: Any, where: str = "electrical") -> Electrical:
+    """Validate the ``[electrical]`` table (a dict) into an :class:`Electrical` (SI).
+
+    Raises
+    ------
+    DesignError
+        One line naming the key (``electrical.motor4.resistance``).
+    """
+    t = Table(data, where)
+    layout = t.get_str("layout", "34", choices=LAYOUTS)
+    damper = t.get_str("damper", "regenerative", choices=DAMPERS)
+    motors = []
+    for name in layout:
+        mt = t.get_table(f"motor{name}", required=True)
+        assert mt is not None
+        motors.append(parse_motor(mt))
+    other = "12" if layout == "34" else "34"
+    for name in other:
+        if t.has(f"motor{name}"):
+            raise DesignError(f"{t.key('motor' + name)}: given with layout = {layout!r}; "
+                              f"expected motor{layout[0]} and motor{layout[1]}",
+                              field=t.key("motor" + name))
+    voltage = t.get_float("voltage", 48.0, min=0.0, min_inclusive=False, max=1e4, unit="V")
+    el = Electrical(
+        motors=(motors[0], motors[1]),
+        layout=layout,
+        damper=damper,
+        capacitance=t.get_float("capacitance", min=0.0, min_inclusive=False, max=1e5,
+                                unit="F"),
+        voltage=voltage,
+        v_min=t.get_float("v_min", 0.9 * voltage, min=0.0, unit="V"),
+        v_max=t.get_float("v_max", 1.15 * voltage, min=0.0, unit="V"),
+        v_undervoltage=t.get_float("v_undervoltage", 0.75 * voltage, min=0.0, unit="V"),
+        initial_voltage=t.get_float("initial_voltage", None, min=0.0, unit="V"),
+        wall_efficiency=t.get_float("wall_efficiency", 0.9, min=0.0, min_inclusive=False,
+                                    max=1.0),
+        auxiliary_w=t.get_float("auxiliary_w", 0.0, min=0.0, max=1e5, unit="W"),
+        wall=t.get_bool("wall", True),
+        startup_s=t.get_float("startup_s", None, min=0.0, max=1e6, unit="s"),
+        mains_failure_s=t.get_float("mains_failure_s", None, min=0.0, max=1e6, unit="s"),
+        sweep_efficiencies=_efficiencies(t),
+    )
+    t.finish()
+    try:
+        return el.validate()
+    except DesignError as exc:  # the cross-key checks: name the key under ``where``
+        key = (exc.field or where).replace("electrical", where, 1)
+        raise DesignError(str(exc).replace("electrical", where, 1), field=key) from None

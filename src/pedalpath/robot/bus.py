@@ -1,0 +1,393 @@
+r"""The energy bus: the active elements as drives on one DC bus (DeJong 2011, sec. 3.8, 6.3).
+
+DeJong et al. ask for a machine that "will require no additional power from a wall
+outlet" (sec. 3.8) and argue that "even a nonideal (friction-containing) device would have
+enough net power input to overcome inefficiencies while still being passive" (sec. 6.3).
+pedalpath tests the claim with real losses.  Each active element (3 and 4, the pair the
+design uses, or 1 and 2, DeJong eq. (2)) is a :class:`Motor` on a common DC bus; the
+damper on 3 is either a passive brake (its power is heat) or a generator feeding the bus
+(``regenerative``: it implements the same torque ``b theta3'``).
+
+Drive model (:func:`pedalpath.robot._workout_kernels.drive`, the same in numpy in
+:func:`drive_power`): a torque-controlled drive that delivers the commanded joint torque
+``tau`` exactly (the mechanics do not see the losses; friction is compensated), through a
+gear of ratio ``n`` and efficiency ``eta_g``, a motor with torque constant ``k_t``,
+winding resistance ``R``, viscous and Coulomb friction at its shaft, and an inverter of
+efficiency ``eta_d``::
+
+    P_g  = tau w / eta_g  (tau w >= 0)   |   eta_g tau w  (tau w < 0)
+    T_m  = P_g / (n w) + c_v n w + T_c sgn(w),   I = T_m / k_t
+    P_e  = T_m n w + I^2 R,    P_bus = P_e / eta_d (P_e >= 0)  |  eta_d P_e
+
+Bus: a capacitor ``C`` whose energy ``C V^2 / 2`` is a state integrated with the mechanics;
+a brake chopper burns what would lift it above ``v_max``; a wall supply of efficiency
+``eta_w`` adds what would let it fall below ``v_min``; below ``v_undervoltage`` the drives
+cannot hold the path and the supervisor must brake (a mains failure, :func:`ride_through`).
+Energy books (all >= 0 but the stores)::
+
+    W_user + W_wall = Q_brake + Q_chopper + Q_copper + Q_friction + Q_gear + Q_drive
+                      + Q_aux + Q_wall_supply + Delta(T + V) + Delta(C V^2 / 2)
+
+References
+----------
+.. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A Cyclic Robot for Lower Limb
+   Exercise", J. Mech. Des. 133 (2011), doi:10.1115/1.4004648, sec. 3.6, 3.8, 4.1, 6.3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from pedalpath.exceptions import DesignError
+from pedalpath.robot import _workout_kernels as WK
+
+FloatArray = NDArray[np.float64]
+LAYOUTS = ("34", "12")
+DAMPERS = ("passive", "regenerative")
+
+
+def _check(name: str, v: float, lo: float, lo_open: bool = False, hi: float | None = None
+           ) -> None:
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    ok = ok and (v > lo if lo_open else v >= lo) and (hi is None or v <= hi)
+    if not ok:
+        rng = f"{'>' if lo_open else '>='} {lo:g}" + ("" if hi is None else f" and <= {hi:g}")
+        raise DesignError(f"{name}: {v!r}; expected a finite number {rng}", field=name)
+
+
+@dataclass(frozen=True)
+class Motor:
+    """One drive: motor, gear and inverter (module docstring).
+
+    Parameters
+    ----------
+    torque_constant : float
+        ``k_t`` [N m/A].
+    resistance : float
+        Winding resistance ``R`` [ohm] (phase-to-phase equivalent of the torque current).
+    gear_ratio : float
+        Motor turns per joint turn ``n`` [-].
+    gear_efficiency : float
+        ``eta_g`` (0, 1] [-], each way.
+    viscous_friction : float
+        ``c_v`` at the motor shaft [N m s/rad].
+    coulomb_friction : float
+        ``T_c`` at the motor shaft [N m].
+    drive_efficiency : float
+        ``eta_d`` (0, 1] [-] of the inverter, each way.
+    """
+
+    torque_constant: float = 1.0
+    resistance: float = 0.0
+    gear_ratio: float = 1.0
+    gear_efficiency: float = 1.0
+    viscous_friction: float = 0.0
+    coulomb_friction: float = 0.0
+    drive_efficiency: float = 1.0
+
+    def validate(self, where: str = "motor") -> Motor:
+        """Raise DesignError naming ``where.key`` on a bad value; return self."""
+        _check(f"{where}.torque_constant", self.torque_constant, 0.0, True)
+        _check(f"{where}.resistance", self.resistance, 0.0)
+        _check(f"{where}.gear_ratio", self.gear_ratio, 0.0, True)
+        _check(f"{where}.gear_efficiency", self.gear_efficiency, 0.0, True, 1.0)
+        _check(f"{where}.viscous_friction", self.viscous_friction, 0.0)
+        _check(f"{where}.coulomb_friction", self.coulomb_friction, 0.0)
+        _check(f"{where}.drive_efficiency", self.drive_efficiency, 0.0, True, 1.0)
+        return self
+
+    def packed(self) -> list[float]:
+        return [self.gear_ratio, self.gear_efficiency, self.torque_constant, self.resistance,
+                self.viscous_friction, self.coulomb_friction, self.drive_efficiency]
+
+
+@dataclass(frozen=True)
+class Electrical:
+    """The ``[electrical]`` table in SI (module docstring).
+
+    Parameters
+    ----------
+    motors : tuple of Motor
+        The drives of the two active elements, in the order of ``layout``.
+    layout : {"34", "12"}
+        Drives on 3 and 4 (the design's pair) or on 1 and 2 (DeJong eq. (2)).
+    damper : {"passive", "regenerative"}
+        The damper on 3 as a brake (heat) or as a generator on the bus.
+    capacitance : float
+        Bus capacitance ``C`` [F].
+    voltage : float
+        Nominal bus voltage [V] (the default ``initial_voltage``).
+    v_min, v_max : float
+        Wall-supply and brake-chopper thresholds [V].
+    v_undervoltage : float
+        Lowest voltage at which the drives still hold the path [V].
+    initial_voltage : float
+        Bus voltage at the start [V], pre-charged from the wall.
+    wall_efficiency : float
+        Efficiency of the wall supply (AC to the DC bus) [-].
+    auxiliary_w : float
+        Constant electronics load on the bus (console, controller) [W].
+    wall : bool
+        A wall supply is connected.
+    startup_s : float or None
+        Length of the start-up [s] (None: the first workout segment, or all but the
+        analysed cycles of a plain simulation).
+    mains_failure_s : float or None
+        Time of a mains failure [s] for the ride-through scenario (None: end of start-up).
+    sweep_efficiencies : tuple of float or None
+        Drive efficiencies of the passivity sweep to report (None: no sweep).
+    """
+
+    motors: tuple[Motor, Motor] = (Motor(), Motor())
+    layout: str = "34"
+    damper: str = "regenerative"
+    capacitance: float = 0.01
+    voltage: float = 48.0
+    v_min: float = 44.0
+    v_max: float = 56.0
+    v_undervoltage: float = 36.0
+    initial_voltage: float | None = None
+    wall_efficiency: float = 0.9
+    auxiliary_w: float = 0.0
+    wall: bool = True
+    startup_s: float | None = None
+    mains_failure_s: float | None = None
+    sweep_efficiencies: tuple[float, ...] | None = None
+
+    @property
+    def elements(self) -> tuple[str, str]:
+        """Names of the driven elements ("3", "4") or ("1", "2")."""
+        return (self.layout[0], self.layout[1])
+
+    @property
+    def v0(self) -> float:
+        """Initial bus voltage [V]."""
+        return self.voltage if self.initial_voltage is None else self.initial_voltage
+
+    def validate(self) -> Electrical:
+        """Raise DesignError naming ``electrical.<key>``; return self."""
+        if self.layout not in LAYOUTS:
+            raise DesignError(f"electrical.layout: {self.layout!r}; expected '34' or '12'",
+                              field="electrical.layout")
+        if self.damper not in DAMPERS:
+            raise DesignError(f"electrical.damper: {self.damper!r}; expected 'passive' or "
+                              "'regenerative'", field="electrical.damper")
+        for name, m in zip(self.elements, self.motors, strict=True):
+            m.validate(f"electrical.motor{name}")
+        _check("electrical.capacitance", self.capacitance, 0.0, True)
+        _check("electrical.voltage", self.voltage, 0.0, True)
+        _check("electrical.v_undervoltage", self.v_undervoltage, 0.0)
+        _check("electrical.wall_efficiency", self.wall_efficiency, 0.0, True, 1.0)
+        _check("electrical.auxiliary_w", self.auxiliary_w, 0.0)
+        if not self.v_undervoltage < self.v_min < self.v_max:
+            raise DesignError(f"electrical.v_min: {self.v_min:g} V; expected v_undervoltage "
+                              f"({self.v_undervoltage:g} V) < v_min < v_max "
+                              f"({self.v_max:g} V)", field="electrical.v_min")
+        if not self.v_min <= self.v0 <= self.v_max:
+            raise DesignError(f"electrical.initial_voltage: {self.v0:g} V; expected within "
+                              f"[v_min, v_max] = [{self.v_min:g}, {self.v_max:g}] V",
+                              field="electrical.initial_voltage")
+        for i, eta in enumerate(self.sweep_efficiencies or ()):
+            _check(f"electrical.sweep_efficiencies[{i}]", eta, 0.0, True, 1.0)
+        for name in ("startup_s", "mains_failure_s"):
+            v = getattr(self, name)
+            if v is not None:
+                _check(f"electrical.{name}", v, 0.0)
+        return self
+
+    def packed(self) -> FloatArray:
+        """The ``el`` vector of the kernels."""
+        el = [1.0, float(LAYOUTS.index(self.layout)), 1.0 if self.damper == "regenerative"
+              else 0.0, self.auxiliary_w] + self.motors[0].packed() + self.motors[1].packed()
+        return np.asarray(el, dtype=float)
+
+    def energy(self, v: float, capacitance: float | None = None) -> float:
+        """Capacitor energy ``C V^2 / 2`` [J] at ``v`` [V]."""
+        c = self.capacitance if capacitance is None else capacitance
+        return 0.5 * c * v * v
+
+    def with_efficiency(self, eta: float) -> Electrical:
+        """Both drives with gear and inverter efficiencies set to ``eta`` (the sweep)."""
+        ms = tuple(replace(m, gear_efficiency=eta, drive_efficiency=eta) for m in self.motors)
+        return replace(self, motors=ms)  # type: ignore[arg-type]
+
+    @classmethod
+    def ideal(cls, layout: str = "34", damper: str = "regenerative") -> Electrical:
+        """Lossless drives and supply (reproduces the ideal-actuator powers, DeJong eq. (6))."""
+        return cls(layout=layout, damper=damper, wall_efficiency=1.0).validate()
+
+
+def drive_power(motor: Motor, tau: ArrayLike, w: ArrayLike) -> dict[str, FloatArray]:
+    """Bus power and losses [W] of ``motor`` delivering joint torque ``tau`` [N m] at ``w``.
+
+    Vectorized numpy twin of the kernel's ``drive`` (module docstring); keys ``bus``,
+    ``gear``, ``friction``, ``copper``, ``drive``.
+
+    Parameters
+    ----------
+    motor : Motor
+        The drive (gear, friction, winding, inverter).
+    tau : array_like
+        Joint torque [N m].
+    w : array_like
+        Joint speed [rad/s].
+
+    Returns
+    -------
+    dict of str to ndarray
+        Powers [W] by key.
+    """
+    t = np.asarray(tau, dtype=float)
+    om = np.asarray(w, dtype=float)
+    pout = t * om
+    n = motor.gear_ratio
+    eg = motor.gear_efficiency
+    tg = np.where(pout >= 0.0, t / (n * eg), t * eg / n)
+    wm = n * om
+    tf = motor.viscous_friction * wm + motor.coulomb_friction * np.sign(wm)
+    te = tg + tf
+    cu = (te / motor.torque_constant) ** 2 * motor.resistance
+    pe = te * wm + cu
+    pbus = np.where(pe >= 0.0, pe / motor.drive_efficiency, pe * motor.drive_efficiency)
+    return {"bus": pbus, "gear": tg * wm - pout, "friction": tf * wm, "copper": cu,
+            "drive": pbus - pe}
+
+
+def bus_fits(pnet: FloatArray, dt: float, el: Electrical, capacitance: float,
+             start_step: int, v_start: float) -> bool:
+    """True if, from ``v_start`` [V] with the wall until ``start_step``, the bus never
+    falls below ``v_min`` afterwards without the wall (chopper above ``v_max``).
+
+    Parameters
+    ----------
+    pnet : ndarray
+        Recorded net power into the bus per step [W].
+    dt : float
+        Step [s].
+    el : Electrical
+        The bus (voltage limits, efficiencies).
+    capacitance : float
+        Bus capacitance to try [F].
+    start_step : int
+        Step from which the wall is off.
+    v_start : float
+        Bus voltage at the start [V].
+
+    Returns
+    -------
+    bool
+        Whether the bus stays at or above ``v_min``.
+    """
+    e0 = el.energy(v_start, capacitance)
+    low, _trip, _c, _w, _e = WK.replay_bus(pnet, dt, e0, el.energy(el.v_min, capacitance),
+                                       el.energy(el.v_max, capacitance), start_step, -1.0)
+    return bool(low >= el.energy(el.v_min, capacitance) * (1.0 - 1e-12))
+
+
+def min_capacitance(pnet: FloatArray, dt: float, el: Electrical, start_step: int,
+                    lo: float = 1e-9, hi: float = 1e4, iterations: int = 45) -> float | None:
+    """Smallest capacitance [F] that keeps the bus at or above ``v_min`` without the wall
+    after ``start_step`` (bisection in log C on the recorded net power; the mechanics do
+    not depend on the bus while it is within its limits).  0 if the bus never draws after
+    the start-up; None if even ``hi`` fails.
+
+    Parameters
+    ----------
+    pnet : ndarray
+        Recorded net power into the bus per step [W].
+    dt : float
+        Step [s].
+    el : Electrical
+        The bus (voltage limits, efficiencies).
+    start_step : int
+        Step from which the wall is off.
+    lo, hi : float
+        Bisection bracket [F].
+    iterations : int
+        Bisection steps.
+
+    Returns
+    -------
+    float or None
+        The capacitance [F].
+    """
+    v0 = el.v0
+    if pnet.size <= start_step or float(np.min(pnet[start_step:])) >= 0.0:
+        return 0.0  # the bus never draws after the start-up: the chopper alone suffices
+    if not bus_fits(pnet, dt, el, hi, start_step, v0):
+        return None
+    if bus_fits(pnet, dt, el, lo, start_step, v0):
+        return lo
+    a, b = math.log(lo), math.log(hi)
+    for _ in range(iterations):
+        m = 0.5 * (a + b)
+        if bus_fits(pnet, dt, el, math.exp(m), start_step, v0):
+            b = m
+        else:
+            a = m
+    return math.exp(b)
+
+
+@dataclass(frozen=True)
+class RideThrough:
+    """A mains failure: how long the capacitor carries the bus (DeJong sec. 3.9, safety).
+
+    Attributes
+    ----------
+    failure_s : float
+        Time of the failure [s].
+    voltage_v : float
+        Bus voltage at the failure [V].
+    ride_through_s : float
+        Time from the failure until the bus falls below ``v_undervoltage`` and the
+        supervisor must brake [s] (inf: it never does within the session).
+    bound_s : float
+        Guaranteed lower bound ``C (V_f^2 - V_uv^2) / (2 P_draw,max)`` with the largest
+        net draw of the rest of the session [s] (inf if the bus never draws).
+    mean_draw_w : float
+        Mean net draw after the failure [W] (negative: the user charges the bus).
+    """
+
+    failure_s: float
+    voltage_v: float
+    ride_through_s: float
+    bound_s: float
+    mean_draw_w: float
+
+
+def ride_through(pnet: FloatArray, dt: float, el: Electrical, fail_step: int,
+                 e_fail: float) -> RideThrough:
+    """The mains-failure scenario on the recorded net power from ``fail_step``.
+
+    Parameters
+    ----------
+    pnet : ndarray
+        Recorded net power into the bus per step [W].
+    dt : float
+        Step [s].
+    el : Electrical
+        The bus (voltage limits, capacitance).
+    fail_step : int
+        Step at which the mains fail.
+    e_fail : float
+        Energy in the capacitor at the failure [J].
+
+    Returns
+    -------
+    RideThrough
+        Failure time [s], voltage [V], ride-through time and its bound [s], mean draw [W].
+    """
+    rest = np.ascontiguousarray(pnet[fail_step:])
+    e_uv = el.energy(el.v_undervoltage)
+    _low, trip, _c, _w, _e = WK.replay_bus(rest, dt, e_fail, el.energy(el.v_min),
+                                       el.energy(el.v_max), 0, e_uv)
+    t_ride = math.inf if trip < 0 else (trip + 1) * dt
+    draw = float(np.max(-rest)) if rest.size else 0.0
+    bound = (e_fail - e_uv) / draw if draw > 0 else math.inf
+    v_f = math.sqrt(2.0 * e_fail / el.capacitance)
+    mean = float(-np.mean(rest)) if rest.size else 0.0
+    return RideThrough(fail_step * dt, v_f, t_ride, bound, mean)

@@ -1,0 +1,96 @@
+"""The simulation case of a design: device, joint path, theta4 reference and user force.
+
+The same glue as ``pedalpath.jobs.robot_simulate.prepare`` (DeJong 2011 sec. 5.4-6.1:
+dimension the crank arms if needed, add the link masses, check the path, fit the theta34
+reference of sec. 5.5 and the user force of sec. 6.1), written against the core only so
+that :func:`pedalpath.robot.workout_energy.run_workout` needs no job layer; a test checks
+that both give the same case.  The design is duck-typed (a
+``pedalpath.design.simulate.SimulationDesign``).
+
+References
+----------
+.. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A Cyclic Robot for Lower Limb
+   Exercise", J. Mech. Des. 133 (2011), doi:10.1115/1.4004648, sec. 5.4-6.1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+from pedalpath.exceptions import DesignError
+from pedalpath.robot.control import Theta4Reference
+from pedalpath.robot.device import CrankArm, Device
+from pedalpath.robot.kinematics import JointPath
+from pedalpath.robot.user import UserForce, fit_user_force
+
+Case = tuple[Device, JointPath, Theta4Reference, UserForce]
+
+
+def _with_masses(device: Device, masses: Any) -> Device:
+    if masses is None:
+        return device
+    m = masses
+
+    def one(c: CrankArm) -> CrankArm:
+        ci = m.crank_inertia if m.crank_inertia is not None else m.crank_mass * c.radius**2 / 12
+        ri = m.rod_inertia if m.rod_inertia is not None else m.rod_mass * c.rod_length**2 / 12
+        return replace(c, crank_mass=m.crank_mass, rod_mass=m.rod_mass,
+                       slider_mass=m.slider_mass, crank_inertia=ci, rod_inertia=ri)
+
+    return replace(device, crank1=one(device.crank1), crank2=one(device.crank2)).validate()
+
+
+def prepare_case(design: Any) -> Case:
+    """``(device, joint_path, reference, user)`` of a simulation design (module docstring).
+
+    Parameters
+    ----------
+    design : Any
+        A ``robot simulate`` design.
+
+    Returns
+    -------
+    Case
+        The four objects.
+    """
+    from pedalpath.robot.dimensioning import dimension_device
+    from pedalpath.robot.fourier import choose_order, fit_theta4_fourier
+    from pedalpath.robot.workspace import check_path
+
+    rd = design.robot
+    if rd.device is None:
+        device = dimension_device(rd.path, rd.pantograph, rail_z=rd.rail_z, bounds=rd.bounds,
+                                  differential=rd.differential, n=rd.check.samples).device
+    else:
+        device = rd.device
+    device = _with_masses(device, design.masses)
+    c = rd.check
+    rep = check_path(device, rd.path, c.samples, contact_tol=c.contact_tol,
+                     min_separation=c.min_contact_separation, direction=c.direction)
+    if rep.joint_path is None or not rep.valid:
+        raise DesignError("path: not valid on this device (" + "; ".join(rep.problems)
+                          + "); expected a valid path (see `pedalpath robot check`)",
+                          field="path")
+    jp = rep.joint_path
+    if design.reference_order is None:
+        model, _ = choose_order(device, rd.path, c.fourier_tol, max_order=c.fourier_max_order,
+                                joint_path=jp)
+    else:
+        model = fit_theta4_fourier(device, jp, design.reference_order)
+    ref = model.reference()  # exact coefficients, as the robot simulate job
+    us = design.user
+    if not us.enabled:
+        return device, jp, ref, UserForce.zero()
+    b = device.differential.damping
+    cadence = us.cadence
+    if us.power is not None and cadence is None:
+        if b <= 0:
+            raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
+                              "gives no cadence; expected user.cadence_rpm",
+                              field="user.cadence_rpm")
+        cadence = math.sqrt(us.power / b)  # b w^2 = P (DeJong sec. 6.2)
+    user = fit_user_force(us.model, jp.theta3, jp.pedal, rd.path.centroid, n_terms=us.n_terms,
+                          power=us.power, cadence=cadence)
+    return device, jp, ref, user
