@@ -12,7 +12,9 @@ Printed, all measured in this run:
 * the adaptive method (DOP853, rtol 1e-9) on the same case.
 
 The integration only is timed (``SimulationResult.wall_seconds``); post-processing
-(powers, path errors) is reported separately.
+(the rate check before the run, powers, path errors, energies: everything ``simulate``
+does besides integrating) is reported separately against it, in the same run (issue 13
+goal: post-processing no slower than the integration).
 """
 
 from __future__ import annotations
@@ -27,8 +29,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from pedalpath.cli.robot_simulate import prepare
 from pedalpath.design.simulate import load_simulation_design
+from pedalpath.jobs.robot_simulate import prepare
 from pedalpath.robot import dynamics as dyn
 from pedalpath.robot.simulate import simulate, simulate_batch, state_derivative
 
@@ -87,7 +89,7 @@ def main() -> None:
     for _ in range(7):
         t0 = time.perf_counter()
         r = simulate(dev, ref, user, d.controller, cycles=15, direction=jp.direction,
-                     theta3_start=t3s)
+                     theta3_start=t3s, desired_path=d.robot.path)
         total.append(time.perf_counter() - t0)
         walls.append(r.wall_seconds)
     w = min(walls)
@@ -147,6 +149,9 @@ def main() -> None:
     print(f"numba: {ns:.0f} ns per right-hand side; numpy: "
           f"{w_np / (4 * n_np) * 1e6:.1f} us; numpy vs numba state after {n_np} steps: "
           f"{same:.1e}")
+    post = min(total) - w
+    print(f"post-processing {post * 1e3:.1f} ms vs integration {w * 1e3:.1f} ms: ratio "
+          f"{post / w:.2f} (goal <= 1: {'meets' if post <= w else 'MISSES'})")
     verdict = "meets" if speed >= TARGET else "MISSES"
     print(f"target >= {TARGET:g}x real time after compilation: {verdict} ({speed:.0f}x)")
 

@@ -40,33 +40,56 @@ def test_p1_and_p2_nearly_equal_and_opposite(outcome) -> None:
     assert np.all(np.sign(P[big, 0]) != np.sign(P[big, 1]))
 
 
-def test_power_identity_and_eq6_expansion(outcome) -> None:
-    """P1 + P2 = P3 + P4 (to 1e-9 of the peak) and P3 = (t1 w1 + t1 w2 + t2 w1 + t2 w2)/2
-    (DeJong eq. (6), expanded form)."""
+def test_torques_at_1_2_reproduce_the_motion(outcome) -> None:
+    """The torques at 1-2 (DeJong eq. (2)) plus the user's J^T F, put into the plain-numpy
+    equations of motion, give the simulated accelerations (central differences of the
+    rates).  P1 + P2 = P3 + P4 holds by construction (a statement of eq. (2)); this is the
+    check that can fail: a wrong eq. (2) mapping or sign moves the accelerations."""
+    from pedalpath.robot import dynamics as dyn
+
     r = outcome.result
+    p = dyn.pack_device(outcome.device)
+    sl = r.window(2)
+    i = np.arange(sl.start + 1, sl.stop - 1, 7)
+    J = dyn.pedal_jacobian(p, r.q[i])
+    Q = r.tau12[i] + np.einsum("nki,nk->ni", J, r.user_force[i])  # J^T F
+    a = dyn.forward_dynamics(p, r.q[i], r.qd[i], Q)
+    fd = (r.qd[i + 1] - r.qd[i - 1]) / (2 * r.dt)
+    scale = float(np.max(np.abs(fd)))
+    assert np.max(np.abs(a - fd)) < 5e-3 * scale
+    # and with the torques of 1 and 2 swapped the motion is not reproduced
+    bad = dyn.forward_dynamics(p, r.q[i], r.qd[i], Q[:, ::-1])
+    assert np.max(np.abs(bad - fd)) > 0.1 * scale
+
+
+def test_net_energy_at_3_4_is_the_users_surplus_and_negative(outcome) -> None:
+    """DeJong sec. 6.2 / Fig. 13: the net energy at 3-4 is negative.  Checked against an
+    independent integration: the works booked with the state give the net energy at 3-4
+    per cycle as ``(Delta(T + V) - W_user) / cycles``; the trapezoid of the sampled P3 + P4
+    must agree."""
     a = outcome.analysis
-    peak = np.abs(r.power).max()
-    assert a.power_identity_max_error < 1e-9 * peak
-    t1, t2 = r.tau12[:, 0], r.tau12[:, 1]
-    w1, w2 = r.qd[:, 0], r.qd[:, 1]
-    p3 = 0.5 * (t1 * w1 + t1 * w2 + t2 * w1 + t2 * w2)
-    np.testing.assert_allclose(r.power[:, 2], p3, atol=1e-9 * peak)
-
-
-def test_net_energy_equal_at_both_locations_and_negative(outcome) -> None:
-    """DeJong sec. 6.2 / Fig. 13: "the net power at each location is the same and always
-    negative"."""
-    R = outcome.analysis.ratings
-    e12 = R["1"].net_energy_per_cycle + R["2"].net_energy_per_cycle
+    R = a.ratings
     e34 = R["3"].net_energy_per_cycle + R["4"].net_energy_per_cycle
-    assert e12 == pytest.approx(e34, rel=1e-9)
+    w = a.energy_terms
+    assert e34 == pytest.approx((w["delta_energy"] - w["user"]) / a.cycles, rel=1e-4)
     assert e34 < 0
     assert outcome.analysis.passive_3_4
     assert "damper alone suffices" in outcome.analysis.passivity
 
 
+def test_energy_balance_residual_on_the_example(outcome) -> None:
+    """User work = damper dissipation + actuator work + Delta(T + V) over the window."""
+    a = outcome.analysis
+    assert a.energy_balance_residual < 1e-6
+    w = a.energy_terms
+    assert w["user"] > 0 > w["damper"]
+    assert w["user"] == pytest.approx(a.user_power * (outcome.result.t[outcome.result.window(
+        2)][-1] - outcome.result.t[outcome.result.window(2)][0]), rel=1e-4)
+
+
 def test_cadence_is_consequence_of_power_and_damping(outcome) -> None:
-    """Steady cadence satisfies b w^2 = user power within 1 % (DESIGN.md, sec. 6.2)."""
+    """Steady cadence satisfies b w^2 = user power within 1 % (DeJong sec. 6.2: damping and
+    power set the cadence)."""
     r, a = outcome.result, outcome.analysis
     assert r.steady and 0 < r.steady_cycle < r.cycle_cadence.size
     b = outcome.device.differential.damping

@@ -103,7 +103,8 @@ def test_bad_gains_raise(kw: dict, field: str) -> None:
 
 
 def test_path_error_is_quasi_static_and_scales_as_one_over_k(case) -> None:
-    """DESIGN.md: error ~ (normal user torque)/K; K = 2e5 keeps it under DeJong's 2 mm."""
+    """Quasi-static error ~ (normal user torque)/K (a spring of stiffness K): halving K
+    doubles it; K = 2e5 keeps it under DeJong's 2 mm (sec. 6.2)."""
     dev, _jp, ref, _path, user = case
     errs = []
     for k in (1.0e5, 2.0e5):
@@ -114,7 +115,8 @@ def test_path_error_is_quasi_static_and_scales_as_one_over_k(case) -> None:
 
 
 def test_tau3_zero_raises_cadence(case) -> None:
-    """DESIGN.md: tau3 = 0 lets actuator 4 push the flywheel (cadence up ~20 %), while the
+    """tau3 = 0 (DeJong eq. (3)) lets actuator 4 push the flywheel (cadence up 10-35 %: the
+    regression value is +26 %), while the
     Euclidean normal does no work on the path and the cadence obeys b w^2 = P."""
     dev, _jp, ref, _path, user = case
     base = simulate(dev, ref, user, PathController(2e5, 400.0), cycles=15, initial_cadence=9.26)

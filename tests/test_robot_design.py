@@ -145,3 +145,45 @@ def test_cli_out_writes_figures_6_to_11(tmp_path: pathlib.Path) -> None:
 def test_cli_user_error_raises_design_error(tmp_path: pathlib.Path) -> None:
     with pytest.raises(DesignError):
         _run(_write(tmp_path, _ellipse(extra="bogus = 1\n")))
+
+
+def _wavy(tmp_path: pathlib.Path, extra: str = "") -> pathlib.Path:
+    """A five-lobed loop (r = 20 + 6 cos 5t cm): slider 1 turns back 6 times a cycle, so no
+    slider-crank can follow it (DeJong sec. 5.4.1: each slider moves forth and back once)."""
+    t = [2 * math.pi * k / 80 for k in range(80)]
+    pts = [[round((20 + 6 * math.cos(5 * s)) * math.cos(s), 4),
+            round(50 + 0.6 * (20 + 6 * math.cos(5 * s)) * math.sin(s), 4)] for s in t]
+    return _write(tmp_path, f'length_unit = "cm"\n[path]\npoints = {json.dumps(pts)}\n{extra}')
+
+
+def test_a_path_no_crank_arms_fit_is_an_invalid_verdict_not_an_error(
+    tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert _run(EXAMPLE, json_=True) == 0
+    keys = set(json.loads(capsys.readouterr().out))
+    assert _run(_wavy(tmp_path), json_=True) == 1  # a verdict (exit 1), not bad input (2)
+    obj = json.loads(capsys.readouterr().out)
+    assert set(obj) == keys  # the same keys as a valid check
+    assert obj["valid"] is False and obj["codes"] == ["reversal"]
+    assert obj["problems"][0].startswith("path: slider 1 reverses 6 times per cycle")
+    assert obj["dimensions"] is None and obj["boundary_contacts"] == []
+    assert obj["fourier"]["order"] is None and obj["torus_unreachable_fraction"] is None
+    assert _run(_wavy(tmp_path)) == 1
+    text = capsys.readouterr().out
+    assert "validity: INVALID" in text and "no crank arms can be dimensioned" in text
+    out = tmp_path / "out"
+    assert _run(_wavy(tmp_path), out=str(out), json_=True) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["check.json"]  # no device: no figures
+
+
+def test_dimensioning_limits_give_a_verdict_and_bad_settings_an_error(
+    tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    small = _write(tmp_path, _ellipse(extra="[dimensioning]\nmax_length = 20.0\n"))
+    assert _run(small, json_=True) == 1
+    obj = json.loads(capsys.readouterr().out)
+    assert obj["valid"] is False and obj["codes"] == ["too_large"]
+    assert "dimensioning.max_length" in obj["problems"][0]
+    bad = _write(tmp_path, _ellipse(extra="[dimensioning]\nrod_ratio_min = 0.5\n"))
+    with pytest.raises(DesignError, match="rod_ratio_min"):
+        _run(bad, json_=True)

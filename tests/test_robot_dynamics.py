@@ -213,7 +213,8 @@ def test_adaptive_agrees_with_rk4() -> None:
 
 
 def test_free_run_drifts_into_unreachable_region() -> None:
-    """DESIGN.md: without the controller the phase drifts until the A-frame cannot close."""
+    """Without the controller nothing holds the phase (DeJong sec. 5.5): it drifts until
+    the A-frame cannot close."""
     dev, jp, ref, path = feasibility_case()
     u = fit_user_force(UserForceShape(), jp.theta3, jp.pedal, path.centroid, power=300.0,
                        cadence=9.26)
@@ -223,10 +224,14 @@ def test_free_run_drifts_into_unreachable_region() -> None:
 
 
 def test_blowup_is_reported() -> None:
-    """An unstable D gain at 1 kHz (B dt / m4 far above 2.8) blows up with a diagnosis."""
+    """An unstable D gain at 1 kHz (B dt / m4 far above 2.8) is refused up front with the
+    rate that works; forced to run (rate_policy 'off') it blows up with a diagnosis."""
     dev, _jp, ref, _path = feasibility_case()
-    with pytest.raises(SimulationError, match="blow-up|NaN|cannot close"):
+    with pytest.raises(DesignError, match=r"simulation.rate_hz: 1000 Hz.*at least \d+ Hz"):
         simulate(dev, ref, UserForce.zero(), PathController(1e5, 2e5), duration=0.5)
+    with pytest.raises(SimulationError, match="blow-up|NaN|cannot close"):
+        simulate(dev, ref, UserForce.zero(), PathController(1e5, 2e5), duration=0.5,
+                 rate_policy="off")
 
 
 def test_bad_arguments_raise_design_error() -> None:
@@ -242,8 +247,7 @@ def test_bad_arguments_raise_design_error() -> None:
 
 
 def test_reference_round_trip_on_feasibility_path() -> None:
-    """DESIGN.md: three harmonics model theta4(theta3) to well under a millimetre
-    (DeJong sec. 5.5: under a third of a millimetre)."""
+    """Three harmonics model theta4(theta3) under a third of a millimetre (DeJong sec. 5.5)."""
     dev, jp, ref, path = feasibility_case()
     assert isinstance(ref, Theta4Reference) and ref.order == 3
     from pedalpath.robot.simulate import commanded_path_error

@@ -1,6 +1,6 @@
 """Fault scenarios of the cyclic robot with the supervisor in the loop (pedalpath.robot.faults).
 
-The device is the DESIGN.md feasibility case (``feasibility_case``: 50 x 22 cm ellipse,
+The device is the feasibility case (``feasibility_case``: 50 x 22 cm ellipse,
 A-frame of 0.70 m links, in-line slider-cranks, link masses), with DeJong's section 6.2
 flywheel (10 kg m^2), damper (3.5 N m s) and a 300 W user at 90 rpm (sec. 6.1 force
 shape).  Tests check each scenario's criteria, the energy books (user work = damper heat
@@ -215,7 +215,8 @@ def test_simulation_error_on_impossible_pose(parts):
 
 
 def test_simulation_error_when_the_free_phase_drifts_out_of_assembly(parts):
-    """DESIGN.md: without the controller the phase drifts into the unreachable region."""
+    """Without the controller nothing holds the phase (DeJong sec. 5.5): it drifts into the
+    region where the A-frame cannot close."""
     dev, _jp, ref, _path, users = parts
     case = F.FaultCase(dev, ref, users, PathController(enabled=False), BIG)
     with pytest.raises(SimulationError, match="A-frame"):
@@ -272,6 +273,20 @@ def test_cli_json_and_exit_codes(tmp_path, capsys):
     assert s["estop"]["trips"][0]["layer"] == "ESTOP"
     assert s["estop"]["time_to_standstill_s"] <= out["bounds"]["standstill_time_s"]
     assert out["layers"][0]["layer"] == "ESTOP"
+    assert out["rate_note"] == ""
+    g = {x["rate_hz"]: x for x in out["sampled_gains"]}
+    assert set(g) == {250.0, 500.0, 1000.0}
+    # the design's gains (section 6 example: K = 2e5, B = 400) are for 1 kHz, stable there
+    assert (g[1000.0]["stiffness"], g[1000.0]["damping"], g[1000.0]["factor"]) == (
+        2.0e5, 400.0, 1.0)
+    assert all(0 < x["factor"] <= 1.0 for x in g.values())
+    assert g[250.0]["stiffness"] <= 2.0e5 / 16 and g[250.0]["damping"] <= 400.0 / 4
+    for sc in out["scenarios"]:  # every check says why its bound is what it is, and its room
+        for c in sc["checks"]:
+            assert c["reason"] and "margin" in c
+            if c["margin"] is not None:
+                assert c["margin"] == pytest.approx((c["bound"] - c["value"]) / c["bound"])
+                assert (c["margin"] >= 0) == c["passed"]
     strict = tmp_path / "s.toml"
     strict.write_text(src + "\n[safety]\nduration_s = 3.0\npath_error_bound_mm = 0.01\n")
     assert _cli(["faults", str(strict), "--json"]) == 1
@@ -318,3 +333,68 @@ def test_energy_growth_guard_raises(parts):
     F._check_books(p, S, B, 0, 2, e0, 0.0)  # balanced so far
     with pytest.raises(SimulationError, match="energy books do not balance"):
         F._check_books(p, S, B, 0, 3, e0, 0.002)
+
+
+@pytest.fixture(scope="module")
+def two_leg_outcome():
+    """The fault job on the dependent two-leg example (DeJong sec. 2), run once."""
+    from pedalpath import jobs
+
+    d = jobs.load_design({**_two_leg_doc(), "safety": {"duration_s": 2.0}}, "robot_faults",
+                         base_dir="examples")
+    seen: list[tuple[float, str]] = []
+    o = jobs.run("robot_faults", d, progress=lambda f, s: seen.append((f, s)))
+    return o, seen
+
+
+def _two_leg_doc():
+    import tomllib
+
+    with open("examples/dejong_two_legs.toml", "rb") as fh:
+        return tomllib.load(fh)
+
+
+def test_two_leg_design_appends_the_two_leg_scenarios(two_leg_outcome):
+    """Issue 14: a dependent [legs] design runs the 13 one-leg scenarios and the 4 two-leg
+    ones (a user stops while the other pushes, an actuator 4 loses power, a foot leaves)."""
+    o, seen = two_leg_outcome
+    out = o.to_dict()
+    names = [s["name"] for s in out["scenarios"]]
+    assert len(names) == 13 + 4
+    assert names[13:] == ["two_legs_nominal", "two_legs_one_user_stops",
+                          "two_legs_actuator4_power_loss", "two_legs_foot_leaves"]
+    two = {s["name"]: s for s in out["scenarios"][13:]}
+    assert two["two_legs_nominal"]["trips"] == []
+    for name, layer in (("two_legs_one_user_stops", "USER_STOPPED"),
+                        ("two_legs_actuator4_power_loss", "POWER_LOSS"),
+                        ("two_legs_foot_leaves", "USER_LEFT")):
+        trips = two[name]["trips"]
+        assert trips and trips[0]["layer"] == layer
+        assert trips[0]["leg"] == two[name]["faulted_leg"]
+    assert out["passed"] == all(s["passed"] for s in out["scenarios"])
+    for s in two.values():
+        assert abs(s["balance_residual"]) < 1e-6
+        assert all("margin" in c and "reason" in c for c in s["checks"])
+    fr = [f for f, _ in seen]
+    assert fr == sorted(fr) and fr[-1] == 1.0 and all(0.0 <= f <= 1.0 for f in fr)
+    assert len(seen) == 13 + 4 + 1  # one report before each scenario, then "done"
+
+
+def test_cli_prints_two_leg_trips(two_leg_outcome, tmp_path, capsys, monkeypatch):
+    """The command's wiring (load, run, --json, text) on the outcome of the job above."""
+    from pedalpath.jobs import robot_faults as JF
+
+    o, _ = two_leg_outcome
+    f = tmp_path / "two.toml"
+    f.write_text(open("examples/dejong_two_legs.toml").read() + "\n[safety]\nduration_s = 2.0\n")
+    got = []
+    monkeypatch.setattr(JF, "run_faults", lambda design, progress=None: got.append(design) or o)
+    rc = _cli(["faults", str(f), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == (0 if o.passed else 1) and len(out["scenarios"]) == 17
+    assert got[0].legs is not None and got[0].legs.mode == "dependent"
+    _cli(["faults", str(f)])
+    text = capsys.readouterr().out
+    leg = out["scenarios"][14]["faulted_leg"]
+    assert f"{leg}:USER_STOPPED@" in text and "two_legs_foot_leaves" in text
+    assert f"{sum(s['passed'] for s in out['scenarios'])}/17 scenarios pass" in text

@@ -61,9 +61,9 @@ def test_derivative_matches_finite_differences() -> None:
         m.derivative(t, -1)
 
 
-def test_choose_order_meets_dejong_tolerance_and_design_md_figures() -> None:
-    """DeJong sec. 5.5: error under a third of a millimetre.  DESIGN.md: one harmonic ~2 mm,
-    three harmonics ~0.05 mm (both readings of "three-term" reported)."""
+def test_choose_order_meets_dejong_tolerance_and_regression_figures() -> None:
+    """DeJong sec. 5.5: error under a third of a millimetre.  Regression values of this path:
+    one harmonic ~2 mm, three harmonics ~0.05 mm (both readings of "three-term" reported)."""
     path, dev, jp = default_case()
     model, table = choose_order(dev, path, joint_path=jp)
     assert model.max_path_error <= DEJONG_TOLERANCE
@@ -101,3 +101,28 @@ def test_bad_orders_rejected() -> None:
         fit_theta4_fourier(dev, jp, 400)
     with pytest.raises(DesignError):
         choose_order(dev, path, tol=-1.0, joint_path=jp)
+
+
+def test_one_theta4_model_for_fit_and_controller() -> None:
+    """Theta4Fourier (the checked fit) and Theta4Reference (the controller's series) are one
+    model: the same weighted fit, the same coefficients, the same values; the FFT bridge of
+    the simulate command reproduces the exact coefficients to round-off."""
+    from pedalpath.robot.control import Theta4Reference
+    from pedalpath.robot.fourier import fit_theta4_fourier
+    from pedalpath.robot.simulate import feasibility_case
+
+    dev, jp, _ref, _path = feasibility_case(axes=(0.2, 0.12))
+    for order in (1, 3, 6):
+        model = fit_theta4_fourier(dev, jp, order)
+        ref = model.reference()
+        direct = Theta4Reference.fit(jp.theta3, jp.theta4, order)
+        np.testing.assert_allclose(direct.cos, ref.cos, atol=1e-15)
+        np.testing.assert_allclose(direct.sin, ref.sin, atol=1e-15)
+        fft = Theta4Reference.from_function(model.evaluate, model.order)
+        np.testing.assert_allclose(fft.cos, ref.cos, atol=1e-14)
+        np.testing.assert_allclose(fft.sin, ref.sin, atol=1e-14)
+        t = np.linspace(0, 7, 50)
+        np.testing.assert_allclose(model.derivative(t, 2), ref.derivative(t, 2), atol=1e-14)
+        # and the fit is a real fit: its residual falls with the order
+        res = np.max(np.abs(ref.evaluate(jp.theta3) - jp.theta4))
+        assert res < (0.05 if order == 1 else 2e-3 if order == 3 else 2e-4)

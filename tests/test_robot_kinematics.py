@@ -22,7 +22,7 @@ TWO_PI = 2.0 * math.pi
 
 @functools.cache
 def default_case() -> tuple[Path, Device]:
-    """50 x 22 cm ellipse tilted 6 deg (DESIGN.md calibration), device dimensioned for it."""
+    """50 x 22 cm ellipse tilted 6 deg (the README's calibration path) and its device."""
     path = ellipse(center=(0.0, 0.5), axes=(0.25, 0.11), tilt=math.radians(-6.0), n=72)
     return path, dimension_device(path, Pantograph(0.70)).device
 

@@ -52,8 +52,23 @@ def test_json_has_the_documented_keys(monkeypatch, capsys) -> None:
     assert set(out["apparent_inertia_ratio"]) >= {"min", "max", "mean"}
     assert out["p3_always_absorbing"] is True
     assert out["max_path_error_mm"] < 2.0
-    assert out["simulated_seconds"] == pytest.approx(4 * 60 / 90, rel=1e-3)
+    # --cycles 4 is 4 whole turns of theta3: the run ends within one step of the 4th turn,
+    # so the simulated time is the sum of the 4 periods 60/rpm of the cycles it reports
+    cyc = out["cycle_cadence_rpm"]
+    assert len(cyc) == 4
+    assert out["simulated_seconds"] == pytest.approx(sum(60 / c for c in cyc),
+                                                     abs=1.0 / out["rate_hz"])
+    assert out["simulated_seconds"] > 4 * 60 / 90  # it slows from the initial 90 rpm
     assert 80 < out["cadence_rpm"] < 95
+    # the energy books (ROBOTCORE): the residual restated from its own terms, and small
+    t = out["energy_terms"]
+    works = [t["user"], t["damper"], t["actuator3"], t["actuator4"]]
+    assert t["user"] > 0 > t["damper"]
+    assert abs(sum(works) - t["delta_energy"]) / sum(map(abs, works)) == pytest.approx(
+        out["energy_balance_residual"], rel=1e-6, abs=1e-12)
+    assert out["energy_balance_residual"] < 1e-6
+    assert out["rate_requested_hz"] == out["rate_hz"] == 1000.0 and out["rate_note"] == ""
+    assert not {"legs", "workout", "energy", "safety"} & set(out)
 
 
 def test_table_shows_paper_figures(monkeypatch, capsys) -> None:
@@ -134,3 +149,31 @@ def test_force_table_in_design(tmp_path) -> None:
                  + text[end:])
     with pytest.raises(DesignError, match="user.body_mass"):
         load_simulation_design(g)
+
+
+def test_a_raised_rate_is_reported_and_refuse_exits_2(monkeypatch, capsys, tmp_path) -> None:
+    """Stiffer phase damping B = 1500 N m s/rad needs a shorter RK4 step than 1 ms
+    (robot.stability.choose_rate, B dt / m4 on the path's smallest theta4 inertia): 'auto'
+    raises the rate and says so in --json and in the text; 'refuse' exits 2 with one line."""
+    f = _variant(tmp_path, "damping = 400.0 ", "damping = 1500.0 ")
+    rc = _main(["robot", "simulate", str(f), "--json", "--cycles", "2"], monkeypatch)
+    out = json.loads(capsys.readouterr().out)
+    assert rc in (0, 1)
+    assert out["rate_requested_hz"] == 1000.0 and out["rate_hz"] > 1000.0
+    assert out["rate_note"] and f"{out['rate_hz']:g}" in out["rate_note"]
+    rc = _main(["robot", "simulate", str(f), "--cycles", "2"], monkeypatch)
+    assert f"rate: {out['rate_note']}" in capsys.readouterr().out
+    g = _variant(tmp_path, 'method = "rk4"', 'method = "rk4"\nrate_policy = "refuse"')
+    g.write_text(g.read_text().replace("damping = 400.0 ", "damping = 1500.0 "))
+    rc = _main(["robot", "simulate", str(g), "--json", "--cycles", "2"], monkeypatch)
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "expected at least" in err
+    h = _variant(tmp_path, 'method = "rk4"', 'method = "rk4"\nrate_policy = "never"')
+    with pytest.raises(DesignError, match=r"simulation\.rate_policy"):
+        load_simulation_design(h)
+
+
+def test_shipped_example_simulates_the_cycles_its_comment_states() -> None:
+    d = load_simulation_design(EXAMPLE)
+    assert d.simulation.cycles == 15.0
+    assert "15 whole cycles" in EXAMPLE.read_text()

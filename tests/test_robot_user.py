@@ -156,3 +156,25 @@ def test_cycle_angle_convention() -> None:
 def test_zero_user() -> None:
     z = UserForce.zero()
     assert np.all(z.evaluate(np.linspace(0, 7, 5)) == 0.0)
+
+
+def test_force_table_and_path_csv_share_one_set_of_rules(tmp_path: Path) -> None:
+    """One reader (pedalpath.shapes.read_csv_numbers): a '#' comment before the header,
+    trailing comments and ';' separators are read alike; invalid UTF-8 is an error in both
+    (it used to be replaced silently in force tables)."""
+    from pedalpath.shapes import path_from_csv
+
+    f = tmp_path / "force.csv"
+    f.write_text("# measured on an X5\nangle_deg; Fx_N; Fz_N\n0; 1; -2\n90; 2; -3  # peak\n"
+                 "180; 1; -1\n270; 0; -1\n", encoding="utf-8")
+    tab = read_force_table(f)
+    np.testing.assert_allclose(np.degrees(tab.angle), [0, 90, 180, 270])
+    np.testing.assert_allclose(tab.fz, [-2, -3, -1, -1])
+    g = tmp_path / "path.csv"
+    g.write_text("# a square\nx; y\n0; 0\n1; 0  # corner\n1; 1\n0; 1\n", encoding="utf-8")
+    assert path_from_csv(g).n_points == 4
+    for h, reader in ((f, read_force_table), (g, path_from_csv)):
+        h.write_bytes(h.read_bytes().replace(b"# measured", b"# m\xe9sured")
+                      .replace(b"# a square", b"# a squ\xe9re"))
+        with pytest.raises(DesignError, match="line 1: not valid UTF-8"):
+            reader(h)

@@ -27,13 +27,13 @@ TWO_PI = 2.0 * math.pi
 
 @functools.cache
 def default_case() -> tuple[Path, Device]:
-    """50 x 22 cm ellipse tilted 6 deg (DESIGN.md calibration), device dimensioned for it."""
+    """50 x 22 cm ellipse tilted 6 deg (the README's calibration path) and its device."""
     path = ellipse(center=(0.0, 0.5), axes=(0.25, 0.11), tilt=math.radians(-6.0), n=72)
     return path, dimension_device(path, Pantograph(0.70)).device
 
 
 def test_design_md_calibration_figures() -> None:
-    """DESIGN.md feasibility study: 50 x 22 cm ellipse, 0.70 m A-frame, in-line cranks sized
+    """Feasibility study: 50 x 22 cm ellipse, 0.70 m A-frame, in-line cranks sized
     from the slider ranges: radii ~0.26 / 0.30 m, closest contacts ~43 deg of theta3 apart,
     phase range ~35 deg, ~8 % of the torus unreachable."""
     path, dev = default_case()

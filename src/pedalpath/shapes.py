@@ -28,9 +28,10 @@ import math
 import os
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
+from pedalpath.paths.spline import MAX_POINTS, Path
 
 __all__ = [
     "MAX_CSV_BYTES",
@@ -38,6 +39,7 @@ __all__ = [
     "d_stride",
     "ellipse",
     "path_from_csv",
+    "read_csv_numbers",
     "ski",
     "stair_climber",
     "superellipse",
@@ -88,6 +90,8 @@ def superellipse(
         Rotation [rad], counter-clockwise.
     n : int
         Number of points.
+    name : str
+        Name of the path.
     """
     a, b = _check_pos("axes[0]", axes[0]), _check_pos("axes[1]", axes[1])
     p = float(exponent)
@@ -115,7 +119,25 @@ def ellipse(
 
     Points at equal angle steps t = 2 pi k / n: center + R(tilt) (a cos t, b sin t),
     counter-clockwise from (+a, 0). Default axes 0.25 x 0.11 m: the 50 x 22 cm
-    elliptical-trainer path used for the cyclic robot (DESIGN.md; DeJong Fig. 2).
+    elliptical-trainer path used for the cyclic robot (DeJong Fig. 2).
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre [length].
+    axes : (float, float)
+        Semi-axes (a, b) along the untilted x and y [length].
+    tilt : float
+        Rotation [rad], counter-clockwise.
+    n : int
+        Number of points.
+    name : str
+        Name of the path.
+
+    Returns
+    -------
+    Path
+        The closed path.
     """
     return superellipse(center, axes, 2.0, tilt, n, name)
 
@@ -156,6 +178,8 @@ def d_stride(
         Height of the chord [length].
     n_arc, n_chord, n : int, optional
         Points on the arc (>= 3), on the chord (>= 1) and in total.
+    name : str
+        Name of the path.
     """
     a, b = _check_pos("a", a), _check_pos("b", b)
     if n_arc is None or n_chord is None:
@@ -196,6 +220,26 @@ def stair_climber(
     Modelled as an ellipse ``width`` x ``height`` (full extents [length]); the
     default 36 cm height is DeJong's average vertical workspace (sec. 3.3), the
     8 cm fore-aft width a small loop in place of the 1-D stepper motion.
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre [length].
+    height : float
+        Full vertical extent [length].
+    width : float
+        Full fore-aft extent [length].
+    tilt : float
+        Rotation [rad], counter-clockwise.
+    n : int
+        Number of points.
+    name : str
+        Name of the path.
+
+    Returns
+    -------
+    Path
+        The closed path.
     """
     h, w = _check_pos("height", height), _check_pos("width", width)
     return superellipse(center, (w / 2, h / 2), 2.0, tilt, n, name)
@@ -214,6 +258,28 @@ def ski(
 
     Modelled as a superellipse (``exponent`` 4: long nearly flat top and bottom
     runs with rounded ends) of full extents ``length`` x ``height`` [length].
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre [length].
+    length : float
+        Full fore-aft extent [length].
+    height : float
+        Full vertical extent [length].
+    tilt : float
+        Rotation [rad], counter-clockwise.
+    exponent : float
+        Superellipse exponent p [-].
+    n : int
+        Number of points.
+    name : str
+        Name of the path.
+
+    Returns
+    -------
+    Path
+        The closed path.
     """
     ln, h = _check_pos("length", length), _check_pos("height", height)
     return superellipse(center, (ln / 2, h / 2), exponent, tilt, n, name)
@@ -225,6 +291,22 @@ def bicycle_circle(
     """Pedal circle of a bicycle (DeJong et al. 2011 Fig. 2); default crank 0.17 m.
 
     n points equally spaced in angle, counter-clockwise from (cx + r, cy).
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre [m].
+    radius : float
+        Crank radius [m].
+    n : int
+        Number of points.
+    name : str
+        Name of the path.
+
+    Returns
+    -------
+    Path
+        The closed path.
     """
     r = _check_pos("radius", radius)
     return superellipse(center, (r, r), 2.0, 0.0, n, name)
@@ -233,83 +315,120 @@ def bicycle_circle(
 # --------------------------------------------------------------------------- CSV
 
 
+def read_csv_numbers(filename: str | os.PathLike[str], columns: int, *, label: str,
+                     expected: str, max_rows: int = MAX_POINTS,
+                     field: str | None = None) -> NDArray[np.float64]:
+    """Read a table of numbers from a CSV file: the one reader of pedalpath (paths, forces).
+
+    Rules: UTF-8 text (strict; an invalid byte is an error naming its line) of at most
+    :data:`MAX_CSV_BYTES` bytes; comma, semicolon, tab or whitespace separated; ``#``
+    starts a comment (whole line or the end of a line); blank lines are skipped; one
+    header line (anything that does not parse as numbers) is allowed before the first
+    data row, also after comment lines; every data row has exactly ``columns`` numbers;
+    at most ``max_rows`` rows.
+
+    Parameters
+    ----------
+    filename : str or PathLike
+        The CSV file.
+    columns : int
+        Numbers per data row.
+    label : str
+        Start of every error message and the error's field (e.g. the file name).
+    expected : str
+        What a data row should hold, for the messages (e.g. ``"'x, y'"``).
+    max_rows : int
+        Largest number of data rows.
+    field : str, optional
+        The error's field (default ``label``).
+
+    Returns
+    -------
+    ndarray, shape (n, columns)
+
+    Raises
+    ------
+    DesignError
+        Unreadable, too large or not UTF-8; a row without ``columns`` numbers; too many
+        rows; no rows.
+    """
+    fname = os.fspath(filename)
+    fld = label if field is None else field
+    n_words = {2: "two", 3: "three"}.get(columns, str(columns))
+    try:
+        if os.path.isdir(fname):
+            raise DesignError(f"{label}: is a directory; expected a CSV file", field=fld)
+        size = os.stat(fname).st_size
+        if size > MAX_CSV_BYTES:
+            raise DesignError(f"{label}: {size} bytes; expected a CSV file of at most "
+                              f"{MAX_CSV_BYTES} bytes", field=fld)
+        with open(fname, "rb") as fh:
+            raw_bytes = fh.read(MAX_CSV_BYTES + 1)
+    except OSError as exc:
+        raise DesignError(f"{label}: cannot read ({exc.strerror})", field=fld) from None
+    if len(raw_bytes) > MAX_CSV_BYTES:  # grew while we looked, or a device file
+        raise DesignError(f"{label}: over {MAX_CSV_BYTES} bytes; expected a smaller CSV file",
+                          field=fld)
+    try:
+        text = raw_bytes.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw_bytes[: exc.start].count(b"\n") + 1
+        raise DesignError(f"{label}: line {line}: not valid UTF-8 text; expected a CSV file "
+                          "of numbers", field=fld) from None
+    rows: list[list[float]] = []
+    first = True
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        body = raw.split("#", 1)[0].strip()
+        if not body:
+            continue
+        parts = [q for q in body.replace(",", " ").replace(";", " ").split() if q]
+        try:
+            vals = [float(q) for q in parts]
+        except ValueError:
+            if first:
+                first = False
+                continue  # header line
+            raise DesignError(f"{label}: line {lineno} {raw[:60]!r} is not {n_words} numbers; "
+                              f"expected {expected}", field=fld) from None
+        first = False
+        if len(vals) != columns:
+            raise DesignError(f"{label}: line {lineno} {raw[:60]!r} is not {n_words} numbers "
+                              f"({len(vals)} columns); expected {expected}", field=fld)
+        rows.append(vals)
+        if len(rows) > max_rows:
+            raise DesignError(f"{label}: more than {max_rows} points (line {lineno}); expected "
+                              f"at most {max_rows}", field=fld)
+    if not rows:
+        raise DesignError(f"{label}: no points; expected lines {expected}", field=fld)
+    return np.asarray(rows, dtype=float)
+
+
 def path_from_csv(
     filename: str | os.PathLike[str], scale: float = 1.0, name: str | None = None
 ) -> Path:
     """Read a closed path from a two-column CSV file (x, y), one point per line.
 
-    Comma, semicolon, tab or whitespace separated; an optional first header line
-    (anything that does not parse as two numbers) is skipped; ``#`` starts a
-    comment. Coordinates are multiplied by ``scale`` (e.g. 0.01 for cm -> m).
-    The file must be UTF-8 text of at most :data:`MAX_CSV_BYTES` bytes with at
-    most :data:`MAX_POINTS` points.
+    The rules of :func:`read_csv_numbers` (UTF-8, at most :data:`MAX_CSV_BYTES` bytes,
+    ``#`` comments, one optional header line, comma / semicolon / tab / whitespace
+    separated), at most :data:`MAX_POINTS` points.  Coordinates are multiplied by
+    ``scale`` (e.g. 0.01 for cm -> m).
+
+    Parameters
+    ----------
+    filename : str or PathLike
+        The CSV file.
+    scale : float
+        Factor on the coordinates.
+    name : str, optional
+        Name of the path (default: the file name).
 
     Raises
     ------
     DesignError
-        File missing or unreadable, not UTF-8, too large, a line without exactly
-        two numbers, more than :data:`MAX_POINTS` points, or the points fail
-        :func:`validate_points` (field = the file name).
+        As :func:`read_csv_numbers` (field = the file name), or the points fail
+        :func:`validate_points`.
     """
     fname = os.fspath(filename)
     s = _check_pos("scale", scale)
-    try:
-        size = os.stat(fname).st_size
-        if os.path.isdir(fname):
-            raise DesignError(f"{fname}: is a directory; expected a CSV file", field=fname)
-        if size > MAX_CSV_BYTES:
-            raise DesignError(
-                f"{fname}: {size} bytes; expected a CSV file of at most {MAX_CSV_BYTES} bytes",
-                field=fname,
-            )
-        with open(fname, "rb") as fh:
-            raw_bytes = fh.read(MAX_CSV_BYTES + 1)
-    except OSError as exc:
-        raise DesignError(f"{fname}: cannot read ({exc.strerror})", field=fname) from None
-    if len(raw_bytes) > MAX_CSV_BYTES:  # grew while we looked, or a device file
-        raise DesignError(
-            f"{fname}: over {MAX_CSV_BYTES} bytes; expected a smaller CSV file", field=fname
-        )
-    try:
-        text = raw_bytes.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        line = raw_bytes[: exc.start].count(b"\n") + 1
-        raise DesignError(
-            f"{fname}: line {line}: not valid UTF-8 text; expected a CSV file of numbers",
-            field=fname,
-        ) from None
-    lines = text.splitlines()
-    rows: list[tuple[float, float]] = []
-    first = True
-    for lineno, raw in enumerate(lines, start=1):
-        text = raw.split("#", 1)[0].strip()
-        if not text:
-            continue
-        parts = [q for q in text.replace(",", " ").replace(";", " ").split() if q]
-        try:
-            if len(parts) != 2:
-                raise ValueError
-            rows.append((float(parts[0]), float(parts[1])))
-        except ValueError:
-            if first:
-                first = False
-                continue  # header line
-            raise DesignError(
-                f"{fname}: line {lineno} {raw[:60]!r} is not two numbers; expected 'x, y'",
-                field=fname,
-            ) from None
-        first = False
-        if len(rows) > MAX_POINTS:
-            raise DesignError(
-                f"{fname}: more than {MAX_POINTS} points (line {lineno}); expected at most "
-                f"{MAX_POINTS}",
-                field=fname,
-            )
-    if not rows:
-        raise DesignError(f"{fname}: no points; expected lines 'x, y'", field=fname)
-    return Path.from_points(np.array(rows) * s, name=name or os.path.basename(fname), field=fname)
-
-
-# pedalpath.paths re-exports this module's names at its end, so the import of Path comes
-# after every definition here: either module may then be imported first without a cycle.
-from pedalpath.paths import MAX_POINTS, Path  # noqa: E402
+    rows = read_csv_numbers(fname, 2, label=fname, expected="'x, y'")
+    return Path.from_points(rows * s, name=name or os.path.basename(fname), field=fname)

@@ -79,6 +79,17 @@ def accel(p, t1, t2, w1, w2, q1, q2, fx=0.0, fz=0.0):  # type: ignore[no-untyped
     ``q1, q2`` are generalized torques on theta1, theta2 [N m]; ``(fx, fz)`` a force at
     the pedal [N], mapped by the pedal Jacobian computed here with the rest.
     """
+    a1, a2, sep, _u1, _u2 = accel_user(p, t1, t2, w1, w2, q1, q2, fx, fz)
+    return a1, a2, sep
+
+
+@njit(cache=True, error_model="numpy")
+def mass_bias(p, t1, t2, w1, w2):  # type: ignore[no-untyped-def]
+    """Mass matrix, bias forces and pedal Jacobian at one state.
+
+    Returns ``(m11, m12, m22, h1, h2, J11, J12, J21, J22, separation)`` (NaN where the
+    A-frame cannot close); ``M q'' + h = Q`` as in :mod:`pedalpath.robot.dynamics`.
+    """
     g = p[30]
     m11 = 0.25 * (p[26] + p[28]) + p[29]
     m22 = m11
@@ -122,7 +133,8 @@ def accel(p, t1, t2, w1, w2, q1, q2, fx=0.0, fz=0.0):  # type: ignore[no-untyped
     sep = d2 - d1
     hh2 = a * a - 0.25 * sep * sep
     if not hh2 > 0.0:
-        return math.nan, math.nan, sep
+        nan = math.nan
+        return nan, nan, nan, nan, nan, nan, nan, nan, nan, sep
     h = math.sqrt(hh2)
     ih = 1.0 / h
     h_s = -0.25 * sep * ih
@@ -172,14 +184,22 @@ def accel(p, t1, t2, w1, w2, q1, q2, fx=0.0, fz=0.0):  # type: ignore[no-untyped
     m12 += mp * (px1 * px2 + pz1 * pz2)
     h1 += mp * (px1 * pcx + pz1 * (pcz + g))
     h2 += mp * (px2 * pcx + pz2 * (pcz + g))
-    # --- user force at the pedal, J_p^T F ---
-    q1 += px1 * fx + pz1 * fz
-    q2 += px2 * fx + pz2 * fz
+    return m11, m12, m22, h1, h2, px1, px2, pz1, pz2, sep
+
+
+@njit(cache=True, error_model="numpy")
+def accel_user(p, t1, t2, w1, w2, q1, q2, fx, fz):  # type: ignore[no-untyped-def]
+    """:func:`accel` that also returns the user's generalized force ``J_p^T F`` (u1, u2)."""
+    m11, m12, m22, h1, h2, px1, px2, pz1, pz2, sep = mass_bias(p, t1, t2, w1, w2)
+    if math.isnan(m11):
+        return math.nan, math.nan, sep, 0.0, 0.0
+    u1 = px1 * fx + pz1 * fz
+    u2 = px2 * fx + pz2 * fz
     # --- solve the 2 x 2 system ---
-    r1 = q1 - h1
-    r2 = q2 - h2
+    r1 = q1 + u1 - h1
+    r2 = q2 + u2 - h2
     det = m11 * m22 - m12 * m12
-    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det, sep
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det, sep, u1, u2
 
 
 @njit(cache=True, error_model="numpy")
@@ -219,7 +239,10 @@ def control(ctl, f, fp, th4, w3, w4):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, error_model="numpy")
 def deriv(p, ctl, ref, usr, t1, t2, w1, w2, held, tc3, tc4):  # type: ignore[no-untyped-def]
-    """Right-hand side; returns (a1, a2, tau3_ctrl, tau4_ctrl, Fx, Fz, separation)."""
+    """Right-hand side; returns (a1, a2, tau3_ctrl, tau4_ctrl, user power, separation).
+
+    The user power is ``(J_p^T F) . q'`` [W] (``F . v`` at the pedal).
+    """
     th3 = 0.5 * (t1 + t2)  # DeJong eq. (1)
     th4 = 0.5 * (t1 - t2)
     w3 = 0.5 * (w1 + w2)
@@ -240,14 +263,14 @@ def deriv(p, ctl, ref, usr, t1, t2, w1, w2, held, tc3, tc4):  # type: ignore[no-
     if ctl[3] == 0.0:
         fx = 0.0
         fz = 0.0
-    a1, a2, sep = accel(p, t1, t2, w1, w2, q1, q2, fx, fz)  # J_p^T F added inside
-    return a1, a2, c3, c4, fx, fz, sep
+    a1, a2, sep, u1, u2 = accel_user(p, t1, t2, w1, w2, q1, q2, fx, fz)  # J_p^T F inside
+    return a1, a2, c3, c4, u1 * w1 + u2 * w2, sep
 
 
 @njit(cache=True, error_model="numpy")
 def rhs_vector(p, ctl, ref, usr, x):  # type: ignore[no-untyped-def]
     """State derivative for scipy.integrate.solve_ivp (continuous control)."""
-    a1, a2, _c3, _c4, _fx, _fz, _s = deriv(p, ctl, ref, usr, x[0], x[1], x[2], x[3],
+    a1, a2, _c3, _c4, _pu, _s = deriv(p, ctl, ref, usr, x[0], x[1], x[2], x[3],
                                            False, 0.0, 0.0)
     out = np.empty(4)
     out[0] = x[2]
@@ -258,14 +281,41 @@ def rhs_vector(p, ctl, ref, usr, x):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, error_model="numpy")
+def rhs_books(p, ctl, ref, usr, x):  # type: ignore[no-untyped-def]
+    """:func:`rhs_vector` of the state augmented by the four works of :func:`run_rk4`."""
+    a1, a2, c3, c4, pu, _s = deriv(p, ctl, ref, usr, x[0], x[1], x[2], x[3], False, 0.0, 0.0)
+    out = np.empty(8)
+    out[0] = x[2]
+    out[1] = x[3]
+    out[2] = a1
+    out[3] = a2
+    pw = np.empty(4)
+    _stage_powers(p, x[2], x[3], c3, c4, pu, pw)
+    out[4:] = pw
+    return out
+
+
+@njit(cache=True, error_model="numpy")
 def _quantize(x, step):  # type: ignore[no-untyped-def]
     if step > 0.0:
         return step * math.floor(x / step + 0.5)
     return x
 
 
+@njit(cache=True, error_model="numpy")
+def _stage_powers(p, w1, w2, c3, c4, pu, out):  # type: ignore[no-untyped-def]
+    """Powers (user, damper, actuator 3, actuator 4) [W] at one RK4 stage, DeJong eq. (6)."""
+    w3 = 0.5 * (w1 + w2)  # DeJong eq. (1)
+    w4 = 0.5 * (w1 - w2)
+    out[0] = pu
+    out[1] = -p[27] * w3 * w3
+    out[2] = c3 * w3
+    out[3] = c4 * w4
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
-def run_rk4(p, ctl, ref, usr, x0, dt, n_steps, sub, quant, mem, states, torques):  # type: ignore[no-untyped-def]
+def run_rk4(p, ctl, ref, usr, x0, dt, n_steps, sub, quant, mem, states, torques,  # type: ignore[no-untyped-def]
+            books):
     """Fixed-step classical RK4 from ``x0`` for ``n_steps`` steps of ``dt`` [s].
 
     ``sub`` > 0 samples the controller every ``sub`` steps from encoder readings of
@@ -273,6 +323,9 @@ def run_rk4(p, ctl, ref, usr, x0, dt, n_steps, sub, quant, mem, states, torques)
     rates, and holds the torque (zero-order hold); ``sub`` = 0 is continuous control.
     ``states[k]`` receives the state at step k (``n_steps + 1`` rows) and
     ``torques[k]`` the controller torques (tau3, tau4) in force during step k.
+    ``books[k]`` receives the cumulative works (user, damper, actuator 3, actuator 4) [J]
+    after step k, integrated with the RK4 weights of the state from ``books[0]``, so that
+    ``Delta (T + V)`` equals their sum to the integration accuracy.
     ``mem`` = (previous encoder reading of theta1, of theta2, held tau3, held tau4) carries
     the sampled controller's memory across calls (updated in place).
     Returns (status, step at which it stopped).
@@ -292,6 +345,11 @@ def run_rk4(p, ctl, ref, usr, x0, dt, n_steps, sub, quant, mem, states, torques)
     tc3 = mem[2]
     tc4 = mem[3]
     ts = dt * max(sub, 1)
+    pa = np.empty(4)
+    pb = np.empty(4)
+    pc = np.empty(4)
+    pd = np.empty(4)
+    h = 0.5 * dt
     for k in range(n_steps):
         if held and k % sub == 0:
             m1 = _quantize(t1, quant)
@@ -309,34 +367,33 @@ def run_rk4(p, ctl, ref, usr, x0, dt, n_steps, sub, quant, mem, states, torques)
             mem[1] = m2p
             mem[2] = tc3
             mem[3] = tc4
-        ka1, ka2, c3, c4, _fx, _fz, sep = deriv(p, ctl, ref, usr, t1, t2, w1, w2, held,
-                                                 tc3, tc4)
+        ka1, ka2, c3, c4, pu, sep = deriv(p, ctl, ref, usr, t1, t2, w1, w2, held, tc3, tc4)
+        _stage_powers(p, w1, w2, c3, c4, pu, pa)
         torques[k, 0] = c3
         torques[k, 1] = c4
-        kb1, kb2, _c3, _c4, _fx, _fz, sb = deriv(p, ctl, ref, usr, t1 + 0.5 * dt * w1,
-                                                  t2 + 0.5 * dt * w2, w1 + 0.5 * dt * ka1,
-                                                  w2 + 0.5 * dt * ka2, held, tc3, tc4)
-        kc1, kc2, _c3, _c4, _fx, _fz, sc = deriv(p, ctl, ref, usr,
-                                                  t1 + 0.5 * dt * (w1 + 0.5 * dt * ka1),
-                                                  t2 + 0.5 * dt * (w2 + 0.5 * dt * ka2),
-                                                  w1 + 0.5 * dt * kb1, w2 + 0.5 * dt * kb2,
-                                                  held, tc3, tc4)
-        kd1, kd2, _c3, _c4, _fx, _fz, sd = deriv(p, ctl, ref, usr,
-                                                  t1 + dt * (w1 + 0.5 * dt * kb1),
-                                                  t2 + dt * (w2 + 0.5 * dt * kb2),
-                                                  w1 + dt * kc1, w2 + dt * kc2,
-                                                  held, tc3, tc4)
+        bw1 = w1 + h * ka1
+        bw2 = w2 + h * ka2
+        kb1, kb2, c3, c4, pu, sb = deriv(p, ctl, ref, usr, t1 + h * w1, t2 + h * w2, bw1, bw2,
+                                         held, tc3, tc4)
+        _stage_powers(p, bw1, bw2, c3, c4, pu, pb)
+        cw1 = w1 + h * kb1
+        cw2 = w2 + h * kb2
+        kc1, kc2, c3, c4, pu, sc = deriv(p, ctl, ref, usr, t1 + h * bw1, t2 + h * bw2, cw1,
+                                         cw2, held, tc3, tc4)
+        _stage_powers(p, cw1, cw2, c3, c4, pu, pc)
+        dw1 = w1 + dt * kc1
+        dw2 = w2 + dt * kc2
+        kd1, kd2, c3, c4, pu, sd = deriv(p, ctl, ref, usr, t1 + dt * cw1, t2 + dt * cw2, dw1,
+                                         dw2, held, tc3, tc4)
+        _stage_powers(p, dw1, dw2, c3, c4, pu, pd)
         # classical RK4 on (theta, omega): theta stages use the omega stages
-        nt1 = t1 + dt / 6.0 * (w1 + 2.0 * (w1 + 0.5 * dt * ka1) + 2.0 * (w1 + 0.5 * dt * kb1)
-                               + (w1 + dt * kc1))
-        nt2 = t2 + dt / 6.0 * (w2 + 2.0 * (w2 + 0.5 * dt * ka2) + 2.0 * (w2 + 0.5 * dt * kb2)
-                               + (w2 + dt * kc2))
-        nw1 = w1 + dt / 6.0 * (ka1 + 2.0 * kb1 + 2.0 * kc1 + kd1)
-        nw2 = w2 + dt / 6.0 * (ka2 + 2.0 * kb2 + 2.0 * kc2 + kd2)
-        t1 = nt1
-        t2 = nt2
-        w1 = nw1
-        w2 = nw2
+        t1 = t1 + dt / 6.0 * (w1 + 2.0 * bw1 + 2.0 * cw1 + dw1)
+        t2 = t2 + dt / 6.0 * (w2 + 2.0 * bw2 + 2.0 * cw2 + dw2)
+        w1 = w1 + dt / 6.0 * (ka1 + 2.0 * kb1 + 2.0 * kc1 + kd1)
+        w2 = w2 + dt / 6.0 * (ka2 + 2.0 * kb2 + 2.0 * kc2 + kd2)
+        for i in range(4):  # the works, with the same RK4 weights
+            books[k + 1, i] = books[k, i] + dt / 6.0 * (pa[i] + 2.0 * pb[i] + 2.0 * pc[i]
+                                                        + pd[i])
         states[k + 1, 0] = t1
         states[k + 1, 1] = t2
         states[k + 1, 2] = w1

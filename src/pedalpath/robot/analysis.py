@@ -31,12 +31,13 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pedalpath.robot.postprocess import energy_balance_residual
 from pedalpath.robot.simulate import SimulationResult
 
 FloatArray = NDArray[np.float64]
@@ -143,6 +144,17 @@ class Analysis:
         ``theta3'^2 / v^2`` over the window [1/m^2] (DeJong eq. (4)).
     cycles : int
         Complete cycles in the window.
+    energy_balance_residual : float
+        Work-energy balance over the window, relative (the check that can fail):
+        ``|Delta(T + V) - (W_user + W_damper + W_act3 + W_act4)| / sum |W_i|`` [-], with the
+        works integrated alongside the state (``SimulationResult.books``); NaN if the
+        result has no books.  The identity ``P1 + P2 = P3 + P4`` of
+        ``power_identity_max_error`` holds by construction (``tau12`` is built from
+        ``tau34`` by DeJong eq. (2) and the rates are related by eq. (1)): it restates
+        eq. (2), it checks nothing.
+    energy_terms : dict[str, float]
+        The window's works ``user``, ``damper``, ``actuator3``, ``actuator4`` and
+        ``delta_energy`` ``Delta(T + V)`` [J] (empty without books).
     """
 
     ratings: dict[str, ActuatorRating]
@@ -161,6 +173,8 @@ class Analysis:
     max_commanded_error: float
     apparent_inertia_ratio: FloatArray
     cycles: int
+    energy_balance_residual: float = math.nan
+    energy_terms: dict[str, float] = field(default_factory=dict)
 
     @property
     def size_ratio(self) -> float:
@@ -171,7 +185,20 @@ class Analysis:
 
 
 def apparent_inertia_ratio(result: SimulationResult, sl: slice | None = None) -> FloatArray:
-    """``m_app / I3 = theta3'^2 / v^2`` [1/m^2] at each sample (DeJong eq. (4))."""
+    """``m_app / I3 = theta3'^2 / v^2`` [1/m^2] at each sample (DeJong eq. (4)).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A simulation.
+    sl : slice, optional
+        Samples to evaluate; None: all.
+
+    Returns
+    -------
+    ndarray
+        The ratio [1/m^2] per sample.
+    """
     s = slice(None) if sl is None else sl
     w3 = result.omega34[s, 0]
     v2 = np.sum(result.pedal_velocity[s] ** 2, axis=1)
@@ -233,7 +260,32 @@ def analyze(result: SimulationResult, cycles: int = 2) -> Analysis:
         "surplus, could replace its motor (DeJong sec. 6.3)."
     )
     cad = float(np.mean(np.abs(result.omega34[sl, 0])))
+    res, terms = energy_balance(result, sl)
     return Analysis(ratings, envelopes, ident, p3_abs, passive, store4, statement, cad, user_p,
                     damper, ctrl, float(np.max(e)), float(math.sqrt(np.mean(e * e))),
                     float(np.max(result.error_commanded[sl])),
-                    apparent_inertia_ratio(result, sl), nc)
+                    apparent_inertia_ratio(result, sl), nc, res, terms)
+
+
+def energy_balance(result: SimulationResult, sl: slice) -> tuple[float, dict[str, float]]:
+    """Work-energy balance over ``sl``: (relative residual, works and Delta E [J]).
+
+    User work = damper dissipation + actuator work + change of kinetic and potential
+    energy, with signs: ``W_user + W_damper + W_act3 + W_act4 = Delta(T + V)``
+    (``W_damper <= 0``).  NaN and no terms if the result has no books.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A simulation with energy books.
+    sl : slice
+        The window of samples.
+    """
+    if result.books is None:
+        return math.nan, {}
+    E = result.kinetic_energy + result.potential_energy
+    W = result.books[sl][-1] - result.books[sl][0]
+    terms = {k: float(v) for k, v in zip(("user", "damper", "actuator3", "actuator4"), W,
+                                         strict=True)}
+    terms["delta_energy"] = float(E[sl][-1] - E[sl][0])
+    return energy_balance_residual(E, result.books, sl), terms

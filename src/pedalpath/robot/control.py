@@ -27,7 +27,7 @@ motion along the path".  The paper leaves "normal" open; two readings are offere
     Then ``tau4 theta4' = tau4 f' theta3'`` is not zero on the path: actuator 4 exchanges
     energy with the generic motion: with the pedalpath user model on
     ``examples/dejong_section6.toml`` it feeds the flywheel about 100 W and the cadence
-    settles at 112 rpm instead of 88 rpm (+26 %; DESIGN.md: about 20 %).
+    settles at 112 rpm instead of 88 rpm (+26 %; a regression value of pedalpath's model).
 ``Projection.GRADIENT``
     The gradient of the path potential ``K/2 (theta4 - f(theta3))^2``: a conservative
     spring to the path when ``B = 0`` (used for energy-conservation checks).
@@ -125,6 +125,10 @@ class Theta4Reference:
     def fit(cls, theta3: ArrayLike, theta4: ArrayLike, order: int = 3) -> Theta4Reference:
         """Least-squares Fourier fit of ``theta4`` samples over one cycle of ``theta3``.
 
+        Trapezoid weights in theta3 (the continuous L2 norm over one turn; equal weights
+        for evenly spaced samples): :func:`fit_fourier`, the one fit of the theta4 model
+        (:func:`pedalpath.robot.fourier.fit_theta4_fourier` uses it too).
+
         Parameters
         ----------
         theta3, theta4 : array_like, shape (n,)
@@ -137,10 +141,8 @@ class Theta4Reference:
         if t3.shape != t4.shape or t3.size < 2 * order + 2:
             raise DesignError(f"reference: {t3.size} samples; expected matching theta3/theta4 "
                               f"arrays of at least {2 * order + 2} samples", field="reference")
-        k = np.arange(order + 1)
-        A = np.hstack([np.cos(np.outer(t3, k)), np.sin(np.outer(t3, k[1:]))])
-        coef = np.linalg.lstsq(A, t4, rcond=None)[0]
-        return cls(coef[: order + 1], np.concatenate([[0.0], coef[order + 1 :]]))
+        a0, a, b = fit_fourier(t3, t4, order)
+        return cls(np.concatenate([[a0], a]), np.concatenate([[0.0], b]))
 
     @classmethod
     def from_function(cls, f: Callable[[FloatArray], ArrayLike], order: int,
@@ -159,6 +161,32 @@ class Theta4Reference:
         c[1:] = 2.0 * F[1 : order + 1].real
         s[1:] = -2.0 * F[1 : order + 1].imag
         return cls(c, s)
+
+
+def fit_fourier(theta3: FloatArray, theta4: FloatArray,
+                order: int) -> tuple[float, FloatArray, FloatArray]:
+    """Weighted least-squares coefficients ``(a0, a_1..K, b_1..K)`` [rad] of ``theta4(theta3)``.
+
+    Trapezoid weights in theta3 over one turn (the continuous L2 norm), DeJong sec. 5.5.
+
+    Parameters
+    ----------
+    theta3, theta4 : ndarray, shape (n,)
+        Samples over one cycle [rad].
+    order : int
+        Highest harmonic K.
+    """
+    t = np.mod(theta3, 2.0 * np.pi)
+    srt = np.argsort(t)
+    ts = t[srt]
+    gaps = np.diff(np.concatenate([ts, ts[:1] + 2.0 * np.pi]))
+    w = np.empty_like(t)
+    w[srt] = 0.5 * (gaps + np.roll(gaps, 1))
+    k = np.arange(1, order + 1)
+    A = np.concatenate([np.ones((t.size, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))], 1)
+    sw = np.sqrt(w)
+    coef, *_ = np.linalg.lstsq(A * sw[:, None], theta4 * sw, rcond=None)
+    return float(coef[0]), coef[1 : order + 1], coef[order + 1 :]
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 DeJong, Colgate & Peshkin (2011), section 5.1 and Fig. 5, give the behaviour
 of the mechanism but not its geometry; pedalpath fixes the geometry as follows
-(see ``shared/DESIGN.md``).  All lengths [m], masses [kg], inertias [kg m^2].
+(DeJong 2011, Fig. 5).  All lengths [m], masses [kg], inertias [kg m^2].
 
 Frame: ``x`` horizontal (fore-aft), ``z`` vertical up.  Both sliders run on a
 horizontal rail at height ``rail_z``.
@@ -233,28 +233,72 @@ class Device:
 
 
 def theta12_from_theta34(theta3: ArrayLike, theta4: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Crank angles from differential angles (inverse of DeJong 2011, eq. (1))."""
+    """Crank angles from differential angles (inverse of DeJong 2011, eq. (1)).
+
+    Parameters
+    ----------
+    theta3, theta4 : array_like
+        Differential angles [rad].
+
+    Returns
+    -------
+    (theta1, theta2) : tuple of ndarray
+        Crank angles [rad].
+    """
     t3 = np.asarray(theta3, dtype=float)
     t4 = np.asarray(theta4, dtype=float)
     return t3 + t4, t3 - t4
 
 
 def theta34_from_theta12(theta1: ArrayLike, theta2: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Differential angles from crank angles (DeJong 2011, eq. (1), integrated)."""
+    """Differential angles from crank angles (DeJong 2011, eq. (1), integrated).
+
+    Parameters
+    ----------
+    theta1, theta2 : array_like
+        Crank angles [rad].
+
+    Returns
+    -------
+    (theta3, theta4) : tuple of ndarray
+        Differential angles [rad].
+    """
     t1 = np.asarray(theta1, dtype=float)
     t2 = np.asarray(theta2, dtype=float)
     return 0.5 * (t1 + t2), 0.5 * (t1 - t2)
 
 
 def tau34_from_tau12(tau1: ArrayLike, tau2: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Torques on 3 and 4 from those on 1 and 2 (DeJong 2011, eq. (2))."""
+    """Torques on 3 and 4 from those on 1 and 2 (DeJong 2011, eq. (2)).
+
+    Parameters
+    ----------
+    tau1, tau2 : array_like
+        Torques on the cranks [N m].
+
+    Returns
+    -------
+    (tau3, tau4) : tuple of ndarray
+        Torques on theta3 and theta4 [N m].
+    """
     a = np.asarray(tau1, dtype=float)
     b = np.asarray(tau2, dtype=float)
     return a + b, a - b
 
 
 def tau12_from_tau34(tau3: ArrayLike, tau4: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Torques on 1 and 2 from those on 3 and 4 (inverse of DeJong 2011, eq. (2))."""
+    """Torques on 1 and 2 from those on 3 and 4 (inverse of DeJong 2011, eq. (2)).
+
+    Parameters
+    ----------
+    tau3, tau4 : array_like
+        Torques on theta3 and theta4 [N m].
+
+    Returns
+    -------
+    (tau1, tau2) : tuple of ndarray
+        Torques on the cranks [N m].
+    """
     a = np.asarray(tau3, dtype=float)
     b = np.asarray(tau4, dtype=float)
     return 0.5 * (a + b), 0.5 * (a - b)
@@ -266,6 +310,13 @@ def pedal_position(device: Device, theta1: ArrayLike, theta2: ArrayLike) -> Floa
     Composes the slider-crank closure of each crank arm with the A-frame
     (module docstring).  Where the A-frame cannot close (``|d2 - d1| > 2a``)
     the height is NaN.
+
+    Parameters
+    ----------
+    device : Device
+        The mechanism.
+    theta1, theta2 : array_like
+        Crank angles [rad], broadcast together.
     """
     d1 = device.crank1.slider_position(theta1, device.rail_z)
     d2 = device.crank2.slider_position(theta2, device.rail_z)

@@ -96,7 +96,18 @@ class DimensioningBounds:
 
 
 def device_size(device: Device) -> float:
-    """Fore-aft extent [m] of the crank arms: pivots +- radius and both strokes."""
+    """Fore-aft extent [m] of the crank arms: pivots +- radius and both strokes.
+
+    Parameters
+    ----------
+    device : Device
+        The mechanism.
+
+    Returns
+    -------
+    float
+        The extent [m].
+    """
     xs = []
     for c in (device.crank1, device.crank2):
         xs += [c.pivot[0] - c.radius, c.pivot[0] + c.radius, *c.stroke(device.rail_z)]
@@ -322,6 +333,10 @@ def dimension_programme(
     allow_shift : bool
         True: adjust three links (r1, r2, L2) and place each path fore-aft;
         False: adjust all four and keep the paths where they are.
+    differential : Differential, optional
+        Flywheel, damper and rotor of the device; None: the defaults.
+    n : int
+        Samples per path.
     """
     b = bounds or DimensioningBounds()
     b.validate()
@@ -333,49 +348,8 @@ def dimension_programme(
     r = 0.5 * (rngs[:, :, 1] - rngs[:, :, 0])  # (m, 2)
     mid = 0.5 * (rngs[:, :, 1] + rngs[:, :, 0])
     s1, s2 = b.sides
-    fixed: tuple[str, ...]
-    adjusted: tuple[str, ...]
-    lam, lam_hi = b.rod_ratio_min, b.rod_ratio_max
-    if allow_shift:
-        # L1 in [lam r1k, lam_hi r1k]; L2k = s2 (m2k - m1k) + s1 s2 L1 in [lam r2k, lam_hi r2k]
-        lo = float(np.max(lam * r[:, 0]))
-        hi = float(np.min(lam_hi * r[:, 0]))
-        a = s2 * (mid[:, 1] - mid[:, 0])
-        c = s1 * s2
-        for k in range(len(paths)):
-            x1, x2 = (lam * r[k, 1] - a[k]) / c, (lam_hi * r[k, 1] - a[k]) / c
-            lo, hi = max(lo, min(x1, x2)), min(hi, max(x1, x2))
-        if lo > hi + 1e-12:
-            raise DesignError(
-                f"dimensioning.rod_ratio_max: {lam_hi:g} admits no fixed rod 1 for all "
-                f"{len(paths)} paths; expected a wider rod-ratio range or allow_shift = false",
-                field="dimensioning.rod_ratio_max",
-            )
-        L1 = lo
-        p = float(mid[0, 0] - s1 * L1)  # path 0 is not shifted
-        shifts = p + s1 * L1 - mid[:, 0]
-        shifts[0] = 0.0
-        L = np.column_stack([np.full(len(paths), L1), a + c * L1])
-        fixed, adjusted = ("crank axis", "crank1.rod_length"), (
-            "crank1.radius", "crank2.radius", "crank2.rod_length")
-    else:
-        lo, hi = -math.inf, math.inf
-        for k in range(len(paths)):
-            for i, s in enumerate((s1, s2)):
-                a0, b0 = _interval(lam, lam_hi, r[k, i], s, mid[k, i])
-                lo, hi = max(lo, a0), min(hi, b0)
-        if lo > hi + 1e-12:
-            raise DesignError(
-                f"dimensioning.rod_ratio_max: {lam_hi:g} admits no common crank axis for all "
-                f"{len(paths)} paths; expected a wider rod-ratio range or allow_shift = true",
-                field="dimensioning.rod_ratio_max",
-            )
-        tot = s1 + s2
-        p = hi if tot > 0 else lo if tot < 0 else 0.5 * (lo + hi)
-        shifts = np.zeros(len(paths))
-        L = np.column_stack([s1 * (mid[:, 0] - p), s2 * (mid[:, 1] - p)])
-        fixed, adjusted = ("crank axis",), (
-            "crank1.radius", "crank1.rod_length", "crank2.radius", "crank2.rod_length")
+    plan = _three_link_plan if allow_shift else _four_link_plan
+    p, L, shifts, fixed, adjusted = plan(r, mid, b)
     settings = []
     diff = differential or Differential()
     for k in range(len(paths)):
@@ -390,3 +364,62 @@ def dimension_programme(
         settings.append(PathSetting(k, c1.radius, c1.rod_length, c2.radius, c2.rod_length,
                                     float(shifts[k]), dev))
     return ProgrammeDimensions((p, rail_z), fixed, adjusted, tuple(settings))
+
+
+_Plan = tuple[float, FloatArray, FloatArray, tuple[str, ...], tuple[str, ...]]
+
+
+def _three_link_plan(r: FloatArray, mid: FloatArray, b: DimensioningBounds) -> _Plan:
+    """Common crank axis and rod 1; r1, r2, L2 per path and each path shifted fore-aft
+    (``allow_shift``): ``(axis x, rods (m, 2), shifts (m,), fixed, adjusted)`` [m]."""
+    s1, s2 = b.sides
+    lam, lam_hi = b.rod_ratio_min, b.rod_ratio_max
+    m = r.shape[0]
+    # L1 in [lam r1k, lam_hi r1k]; L2k = s2 (m2k - m1k) + s1 s2 L1 in [lam r2k, lam_hi r2k]
+    lo = float(np.max(lam * r[:, 0]))
+    hi = float(np.min(lam_hi * r[:, 0]))
+    a = s2 * (mid[:, 1] - mid[:, 0])
+    c = s1 * s2
+    for k in range(m):
+        x1, x2 = (lam * r[k, 1] - a[k]) / c, (lam_hi * r[k, 1] - a[k]) / c
+        lo, hi = max(lo, min(x1, x2)), min(hi, max(x1, x2))
+    if lo > hi + 1e-12:
+        raise DesignError(
+            f"dimensioning.rod_ratio_max: {lam_hi:g} admits no fixed rod 1 for all "
+            f"{m} paths; expected a wider rod-ratio range or allow_shift = false",
+            field="dimensioning.rod_ratio_max",
+        )
+    L1 = lo
+    p = float(mid[0, 0] - s1 * L1)  # path 0 is not shifted
+    shifts = p + s1 * L1 - mid[:, 0]
+    shifts[0] = 0.0
+    L = np.column_stack([np.full(m, L1), a + c * L1])
+    fixed, adjusted = ("crank axis", "crank1.rod_length"), (
+        "crank1.radius", "crank2.radius", "crank2.rod_length")
+    return p, L, shifts, fixed, adjusted
+
+
+def _four_link_plan(r: FloatArray, mid: FloatArray, b: DimensioningBounds) -> _Plan:
+    """Common crank axis only; all four links per path, the paths kept in place:
+    ``(axis x, rods (m, 2), shifts (m,), fixed, adjusted)`` [m]."""
+    s1, s2 = b.sides
+    lam, lam_hi = b.rod_ratio_min, b.rod_ratio_max
+    m = r.shape[0]
+    lo, hi = -math.inf, math.inf
+    for k in range(m):
+        for i, s in enumerate((s1, s2)):
+            a0, b0 = _interval(lam, lam_hi, r[k, i], s, mid[k, i])
+            lo, hi = max(lo, a0), min(hi, b0)
+    if lo > hi + 1e-12:
+        raise DesignError(
+            f"dimensioning.rod_ratio_max: {lam_hi:g} admits no common crank axis for all "
+            f"{m} paths; expected a wider rod-ratio range or allow_shift = true",
+            field="dimensioning.rod_ratio_max",
+        )
+    tot = s1 + s2
+    p = hi if tot > 0 else lo if tot < 0 else 0.5 * (lo + hi)
+    shifts = np.zeros(m)
+    L = np.column_stack([s1 * (mid[:, 0] - p), s2 * (mid[:, 1] - p)])
+    fixed, adjusted = ("crank axis",), (
+        "crank1.radius", "crank1.rod_length", "crank2.radius", "crank2.rod_length")
+    return p, L, shifts, fixed, adjusted

@@ -119,6 +119,20 @@ def crank_kinematics(p: FloatArray, off: int, theta: ArrayLike) -> CrankKinemati
     ``d' = -r sin + side r v cos / w`` and the rod angle ``psi = atan2(v, side w)`` has
     ``psi' = -side r cos / w``.  ``w > 0`` always (``L > r + |e|``), so every derivative
     is finite, including at the singularities ``d' = 0``.
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    off : int
+        Offset of the crank arm's block in ``p``.
+    theta : array_like
+        Crank angle [rad].
+
+    Returns
+    -------
+    CrankKinematics
+        Slider position [m], its derivative [m/rad], rod angle [rad] and its derivative.
     """
     th = np.asarray(theta, dtype=float)
     px, pz, r, L, side = p[off : off + 5]
@@ -241,6 +255,15 @@ def bias_forces(p: FloatArray, q: ArrayLike, qd: ArrayLike) -> FloatArray:
 
     The velocity-product (Coriolis and centrifugal) terms ``sum m J^T (Jdot q')`` plus
     the gravity gradient ``g sum m dz/dq``.
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
+    qd : array_like, shape (..., 2)
+        Crank rates [rad/s].
     """
     qa, qda = _states(q, qd)
     hv = np.zeros(qa.shape)
@@ -252,13 +275,29 @@ def bias_forces(p: FloatArray, q: ArrayLike, qd: ArrayLike) -> FloatArray:
 
 
 def pedal_jacobian(p: FloatArray, q: ArrayLike) -> FloatArray:
-    """Jacobian ``d(x, z)/d(theta1, theta2)`` of the pedal [m/rad], shape ``(..., 2, 2)``."""
+    """Jacobian ``d(x, z)/d(theta1, theta2)`` of the pedal [m/rad], shape ``(..., 2, 2)``.
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
+    """
     qa, qda = _states(q, None)
     return _bodies(p, qa, qda)[-1][1]
 
 
 def pedal_xz(p: FloatArray, q: ArrayLike) -> FloatArray:
-    """Pedal position ``(x, z)`` [m], shape ``(..., 2)`` (NaN where the A-frame cannot close)."""
+    """Pedal position ``(x, z)`` [m], shape ``(..., 2)`` (NaN where the A-frame cannot close).
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
+    """
     qa = np.asarray(q, dtype=float)
     d1 = crank_kinematics(p, P_CRANK1, qa[..., 0]).d
     d2 = crank_kinematics(p, P_CRANK2, qa[..., 1]).d
@@ -269,20 +308,46 @@ def pedal_xz(p: FloatArray, q: ArrayLike) -> FloatArray:
 
 
 def slider_separation(p: FloatArray, q: ArrayLike) -> FloatArray:
-    """Slider separation ``d2 - d1`` [m]."""
+    """Slider separation ``d2 - d1`` [m].
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
+    """
     qa = np.asarray(q, dtype=float)
     return crank_kinematics(p, P_CRANK2, qa[..., 1]).d - crank_kinematics(p, P_CRANK1,
                                                                            qa[..., 0]).d
 
 
 def kinetic_energy(p: FloatArray, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-    """Kinetic energy ``q'^T M q' / 2`` [J]."""
+    """Kinetic energy ``q'^T M q' / 2`` [J].
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
+    qd : array_like, shape (..., 2)
+        Crank rates [rad/s].
+    """
     qa, qda = _states(q, qd)
     return 0.5 * np.einsum("...i,...ij,...j->...", qda, mass_matrix(p, qa), qda)
 
 
 def potential_energy(p: FloatArray, q: ArrayLike) -> FloatArray:
-    """Gravitational potential energy ``g sum m_b z_b`` [J] (zero at the rail height)."""
+    """Gravitational potential energy ``g sum m_b z_b`` [J] (zero at the rail height).
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
+    """
     qa = np.asarray(q, dtype=float)
     g, rail = p[P_G], p[P_RAIL]
     V = np.zeros(qa.shape[:-1])
@@ -320,6 +385,13 @@ def joint_positions(p: FloatArray, q: ArrayLike) -> dict[str, FloatArray]:
 
     Keys: ``O1, B1, S1, O2, B2, S2`` (crank pivot, crank pin, slider pin of each crank
     arm), ``A`` (A-frame apex) and ``P`` (pedal).
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed device parameters (:func:`pack_device`).
+    q : array_like, shape (..., 2)
+        Crank angles [rad].
     """
     qa = np.asarray(q, dtype=float)
     out: dict[str, FloatArray] = {}

@@ -12,7 +12,9 @@ scenario's criteria.  This module builds the case (:func:`prepare_case`,
 (:func:`standard_scenarios`, :func:`worst_power_loss_moment`) and runs them all
 (:func:`run_all`).  :func:`simulate_faulted`, :class:`FaultRun`, :data:`BOOKS`,
 :data:`MODE_CODE` and :data:`BRAKE_STIFFNESS` are re-exported from
-:mod:`pedalpath.robot.faultsim`.
+:mod:`pedalpath.robot.faultsim`; :class:`Check`, :class:`ScenarioResult`, :func:`evaluate`,
+:func:`run_scenario` and :func:`with_limits` from :mod:`pedalpath.robot.faults_eval`;
+:func:`default_limits` and its helpers from :mod:`pedalpath.robot.faults_limits`.
 
 References
 ----------
@@ -23,15 +25,29 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pedalpath.robot import dynamics as dyn
 from pedalpath.robot.control import PathController, Theta4Reference
 from pedalpath.robot.device import Device
+from pedalpath.robot.faultcase import FaultBounds as FaultBounds
+from pedalpath.robot.faultcase import FaultCase as FaultCase
+from pedalpath.robot.faultcase import Scenario as Scenario
+from pedalpath.robot.faults_eval import Check as Check
+from pedalpath.robot.faults_eval import ScenarioResult as ScenarioResult
+from pedalpath.robot.faults_eval import evaluate as evaluate
+from pedalpath.robot.faults_eval import run_scenario as run_scenario
+from pedalpath.robot.faults_eval import with_limits as with_limits
+from pedalpath.robot.faults_limits import CADENCE_MARGIN as CADENCE_MARGIN
+from pedalpath.robot.faults_limits import PATH_MARGIN as PATH_MARGIN
+from pedalpath.robot.faults_limits import SPEED_MARGIN as SPEED_MARGIN
+from pedalpath.robot.faults_limits import USER_STOPPED_FRACTION as USER_STOPPED_FRACTION
+from pedalpath.robot.faults_limits import cycle_powers as cycle_powers
+from pedalpath.robot.faults_limits import default_limits as default_limits
+from pedalpath.robot.faults_limits import supervisor_path_error as supervisor_path_error
 from pedalpath.robot.faultsim import BOOKS as BOOKS
 from pedalpath.robot.faultsim import BRAKE_STIFFNESS as BRAKE_STIFFNESS
 from pedalpath.robot.faultsim import MODE_CODE as MODE_CODE
@@ -40,225 +56,45 @@ from pedalpath.robot.faultsim import _check_books as _check_books
 from pedalpath.robot.faultsim import _energy as _energy
 from pedalpath.robot.faultsim import simulate_faulted as simulate_faulted
 from pedalpath.robot.safety import Layer, SafetyLimits
+from pedalpath.robot.stability import effective_inertia, round_rate, theta4_brake_inertia
 from pedalpath.robot.user import UserForce
 
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
 
 
-@dataclass(frozen=True)
-class FaultBounds:
-    """Pass criteria of the fault scenarios (SI).
+#: Largest ``omega dt`` of the engaged theta4 holding brake (``omega = sqrt(k / m)``, ``k``
+#: = :data:`BRAKE_STIFFNESS`, ``m`` the smallest inertia on theta4): RK4's energy error per
+#: step grows as ``(omega dt)^5``; at 0.3 the books of a braked stop balance to 1e-6 on the
+#: tested family (the shipped section 6 design runs at 0.26 at 2 kHz; the stair climber
+#: of issue 18 at 0.72 left a residual of 2.4e-5).
+BRAKE_OMEGA_DT = 0.3
+
+
+def fault_rate(device: Device, reference: Theta4Reference, rate: float) -> tuple[float, str]:
+    """The RK4 rate [Hz] for the fault runs and why it differs from ``rate`` ("" if not).
+
+    The holding brake on theta4 is a stiff clamp (:data:`BRAKE_STIFFNESS`) on the smallest
+    inertia a theta4 torque meets along the path
+    (:func:`pedalpath.robot.stability.theta4_brake_inertia`); the rate is raised, in
+    multiples of 1000 Hz, until ``omega dt <= BRAKE_OMEGA_DT``.
 
     Parameters
     ----------
-    path_error : float
-        Largest pedal distance from the desired path while powered [m].
-    unpowered_path_error : float
-        Largest pedal distance from the desired path after power is cut [m] (the phase
-        is then held by its brake, so the pedal follows a constant-phase loop).
-    standstill_time : float
-        Longest time from a stop trigger to standstill [s].
-    standstill_speed : float
-        |theta3'| below which the flywheel counts as stopped [rad/s].
-    balance : float
-        Largest relative residual of the energy books [-].
-    """
-
-    path_error: float = 0.010
-    unpowered_path_error: float = 0.05
-    standstill_time: float = 4.0
-    standstill_speed: float = 0.05
-    balance: float = 1e-6
-
-
-@dataclass(frozen=True)
-class FaultCase:
-    """A device ready for fault simulation (all SI).
-
-    Attributes
-    ----------
     device : Device
+        The mechanism.
     reference : Theta4Reference
-        Commanded path ``theta4 = f(theta3)`` [rad].
-    users : dict[str, UserForce]
-        Pedal forces by name: "nominal", "double", "static" (standing, not pushing),
-        "none" (left the pedal), "reverse" (pedalling backwards).
-    controller : PathController
-    limits : SafetyLimits
-    bounds : FaultBounds
-    desired_path : object or None
-        Desired pedal path (``evaluate(u)``, period 1) for the path error [m].
-    direction : int
-    initial_cadence : float
-        [rad/s].
+        The commanded path.
     rate : float
-        RK4 steps per second [Hz] (a multiple of every control rate used).
-    gravity : float
-        [m/s^2].
-    feedforward : bool
-        Add the pedal load cell's force, mapped by ``J^T`` and projected on the path
-        normal with the opposite sign, to the PD torque of DeJong eq. (5) (pedalpath's
-        addition; the USER_LEFT layer needs the load cell anyway).
-    gain_rate : float
-        Control rate [Hz] the gains K, B are tuned for; at a lower rate ``r`` they are
-        scaled by ``(r/gain_rate)^2`` and ``r/gain_rate`` (same ``omega_n T_s``).
-    theta3_start : float
-        Initial theta3 [rad] (e.g. ``JointPath.theta3[0]``).
+        The requested RK4 rate [Hz].
     """
-
-    device: Device
-    reference: Theta4Reference
-    users: dict[str, UserForce]
-    controller: PathController
-    limits: SafetyLimits
-    bounds: FaultBounds = field(default_factory=FaultBounds)
-    desired_path: Any = None
-    direction: int = 1
-    initial_cadence: float = 9.42
-    rate: float = 2000.0
-    gravity: float = dyn.GRAVITY
-    feedforward: bool = True
-    gain_rate: float = 1000.0
-    theta3_start: float = 0.0
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """One fault scenario: events, sensing and the criteria it must meet.
-
-    Attributes
-    ----------
-    name, description : str
-    duration : float
-        Simulated time [s].
-    user_events : tuple of (float, str)
-        ``(time [s], user name)`` switches of the pedal force (``FaultCase.users``).
-    estop_time, power_loss_time : float or None
-        When the stop button is pressed / the phase motor loses power [s].
-    dropout : (float, float) or None
-        Encoder dropout ``(start, length)`` [s].
-    control_rate : float
-        Controller and supervisor sample rate [Hz].
-    encoder_counts : int or None
-        Counts per revolution of the theta1/theta2 encoders (None: exact).
-    encoder_noise : float
-        Standard deviation of the angle noise before quantization [rad].
-    limits : SafetyLimits or None
-        Replaces the case's limits (e.g. a lower torque rating).
-    expect_trip : tuple of Layer
-        One of these layers must trip (empty: no stop may trip).
-    must_stop : bool
-        The run must end at standstill within ``FaultBounds.standstill_time``.
-    """
-
-    name: str
-    description: str
-    duration: float
-    user_events: tuple[tuple[float, str], ...] = ()
-    estop_time: float | None = None
-    power_loss_time: float | None = None
-    dropout: tuple[float, float] | None = None
-    control_rate: float = 1000.0
-    encoder_counts: int | None = None
-    encoder_noise: float = 0.0
-    limits: SafetyLimits | None = None
-    expect_trip: tuple[Layer, ...] = ()
-    must_stop: bool = False
-
-
-@dataclass(frozen=True)
-class Check:
-    """One criterion: ``value`` against ``bound`` (``passed``)."""
-
-    name: str
-    value: float
-    bound: float
-    passed: bool
-
-
-@dataclass(frozen=True)
-class ScenarioResult:
-    """A scenario, its run and its verdict.
-
-    Attributes
-    ----------
-    scenario : Scenario
-    run : FaultRun
-    checks : tuple of Check
-    passed : bool
-    max_path_error, max_unpowered_path_error : float
-        [m], while powered / after power was cut (NaN if never).
-    max_pedal_speed : float
-        [m/s].
-    peak_torque4, peak_power4 : float
-        Actuator 4 [N m], [W].
-    time_to_standstill : float
-        [s] (NaN: no stop; inf: did not stop).
-    """
-
-    scenario: Scenario
-    run: FaultRun
-    checks: tuple[Check, ...]
-    passed: bool
-    max_path_error: float
-    max_unpowered_path_error: float
-    max_pedal_speed: float
-    peak_torque4: float
-    peak_power4: float
-    time_to_standstill: float
-
-
-def evaluate(case: FaultCase, scenario: Scenario, run: FaultRun) -> ScenarioResult:
-    """Check ``run`` against the scenario's criteria and :class:`FaultBounds`."""
-    b = case.bounds
-    lim = scenario.limits or case.limits
-    pw = run.powered
-    err_p = float(np.max(run.path_error[pw])) if pw.any() else math.nan
-    err_u = float(np.max(run.path_error[~pw])) if (~pw).any() else math.nan
-    peak_t4 = float(np.max(np.abs(run.tau34[:, 1])))
-    peak_p4 = float(np.max(np.abs(run.power34[:, 1])))
-    tts = run.time_to_standstill(b.standstill_speed)
-    checks = [
-        Check("max path error while powered [m]", err_p, b.path_error,
-              bool(math.isnan(err_p) or err_p <= b.path_error)),
-        Check("peak actuator-4 torque [N m]", peak_t4, lim.torque_rating_4,
-              peak_t4 <= lim.torque_rating_4 * (1 + 1e-9)),
-        Check("peak actuator-4 power [W]", peak_p4, lim.power_rating_4,
-              peak_p4 <= lim.power_rating_4 * (1 + 1e-6)),
-        Check("energy-book residual [-]", run.balance_residual, b.balance,
-              run.balance_residual <= b.balance),
-    ]
-    if not math.isnan(err_u):
-        checks.append(Check("max path error after power cut [m]", err_u,
-                            b.unpowered_path_error, err_u <= b.unpowered_path_error))
-    tripped = {lay for lay, _t in run.trips}
-    if scenario.expect_trip:
-        ok = bool(tripped & set(scenario.expect_trip))
-        checks.append(Check("expected layer tripped (" + "/".join(
-            lay.name for lay in scenario.expect_trip) + ")", float(ok), 1.0, ok))
-    else:
-        checks.append(Check("stop layers tripped (none expected)", float(len(tripped)), 0.0,
-                            not tripped))
-    if scenario.must_stop:
-        checks.append(Check("time to standstill [s]", tts, b.standstill_time,
-                            bool(tts <= b.standstill_time)))
-        ef = float(run.flywheel_energy[-1])
-        checks.append(Check("flywheel energy at the end [J]", ef, 1.0, ef <= 1.0))
-    passed = all(c.passed for c in checks)
-    return ScenarioResult(scenario, run, tuple(checks), passed, err_p, err_u,
-                          float(np.max(run.pedal_speed)), peak_t4, peak_p4, tts)
-
-
-def run_scenario(case: FaultCase, scenario: Scenario,
-                 rng: np.random.Generator | None = None) -> ScenarioResult:
-    """Simulate and evaluate one scenario."""
-    return evaluate(case, scenario, simulate_faulted(case, scenario, rng=rng))
-
-
-def with_limits(scenario: Scenario, limits: SafetyLimits) -> Scenario:
-    """A copy of ``scenario`` with other limits."""
-    return replace(scenario, limits=limits)
+    m = theta4_brake_inertia(device, reference)
+    need = round_rate(math.sqrt(BRAKE_STIFFNESS / m) / BRAKE_OMEGA_DT)
+    if rate >= need:
+        return rate, ""
+    return need, (f"rate raised from {rate:g} to {need:g} Hz: the theta4 holding brake "
+                  f"({BRAKE_STIFFNESS:g} N m/rad) on {m:.3g} kg m^2 needs omega dt <= "
+                  f"{BRAKE_OMEGA_DT}")
 
 
 # ------------------------------------------------------------------ building a case
@@ -286,6 +122,22 @@ def user_variants(user: UserForce, *, shape: Any = None, joint_path: Any = None,
     ``Fx -> -Fx``), i.e. the same gait pattern driving the pedal backwards (fitted in
     theta3 like the nominal one, :func:`pedalpath.robot.user.fit_user_force`), or, without
     a shape, the nominal force reversed in sign.
+
+    Parameters
+    ----------
+    user : UserForce
+        The nominal pedal force.
+    shape : Any, optional
+        The nominal force's shape (for ``reverse``).
+    joint_path : JointPath, optional
+        The joint path the force is fitted on.
+    center : array_like, optional
+        Centre of the cycle angle [m].
+
+    Returns
+    -------
+    dict of str to UserForce
+        ``nominal``, ``double``, ``static``, ``none`` and ``reverse``.
     """
     from pedalpath.robot.user import fit_user_force
 
@@ -306,48 +158,6 @@ def user_variants(user: UserForce, *, shape: Any = None, joint_path: Any = None,
             "static": UserForce(static), "none": UserForce.zero(), "reverse": rev}
 
 
-def default_limits(case_device: Device, nominal: FaultRun, users: dict[str, UserForce],
-                   reference: Theta4Reference, **overrides: float) -> SafetyLimits:
-    """Ratings and thresholds derived from the design and its nominal run.
-
-    Actuator 4 is sized for a user pushing twice as hard: torque rating the larger of
-    1.25 x the nominal peak and 1.1 x the largest static torque of the double-force user on
-    4 along the path, power rating the larger of DeJong's 470 W (sec. 6.2) and 2.5 x the
-    nominal peak; actuator 3 (controller part): 1.25 x the
-    nominal peak torque and 750 W (sec. 6.2).  Eddy-current damper ``b_max`` = 8 x the
-    nominal damping (``I3/b_max`` = 0.36 s for DeJong's 10 kg m^2 and 3.5 N m s).
-    Holding brakes: 2 x (on 3) and 1.5 x (on 4) the largest torque the double-force user
-    exerts on that shaft along the path (the brake on 3 also makes the category-0 stop:
-    a shorter stop keeps the pedal nearer the path once the phase is locked).
-    Path-deviation trip at 3 x the nominal path error (at least 4 mm);
-    cadence trip at 130 rpm; pedal speed trip at 1.5 x the nominal peak.
-    """
-    p = dyn.pack_device(case_device)
-    th3 = np.linspace(0.0, TWO_PI, 721)
-    f = reference.evaluate(th3)
-    q = np.stack([th3 + f, th3 - f], axis=-1)
-    J = dyn.pedal_jacobian(p, q)
-    F = users["double"].evaluate(th3)
-    Q = np.einsum("nki,nk->ni", J, F)  # J^T F on theta1, theta2
-    t3u, t4u = np.abs(Q[:, 0] + Q[:, 1]), np.abs(Q[:, 0] - Q[:, 1])  # DeJong eq. (2)
-    pk4 = float(np.max(np.abs(nominal.tau34[:, 1])))
-    pp4 = float(np.max(np.abs(nominal.power34[:, 1])))
-    pk3 = float(np.max(np.abs(nominal.tau34[:, 0])))
-    kw: dict[str, float] = {
-        "torque_rating_4": max(1.25 * pk4, 1.1 * float(np.max(t4u))),
-        "power_rating_4": max(470.0, 2.5 * pp4),
-        "torque_rating_3": max(1.25 * pk3, 1.0),
-        "power_rating_3": 750.0,
-        "damping_max": 8.0 * max(case_device.differential.damping, 0.5),
-        "hold_torque_3": 2.0 * float(np.max(t3u)),
-        "hold_torque_4": 1.5 * float(np.max(t4u)),
-        "max_path_error": max(3.0 * float(np.max(nominal.path_error)), 0.004),
-        "max_pedal_speed": 1.5 * float(np.max(nominal.pedal_speed)),
-    }
-    kw.update(overrides)
-    return SafetyLimits(**kw)  # type: ignore[arg-type]
-
-
 def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torque4: float,
                        event_time: float = 1.0,
                        duration: float = 6.0) -> tuple[Scenario, ...]:
@@ -358,6 +168,24 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
     which the pedal then moves farthest from the path); the 20 ms encoder dropout starts
     there too.
     ``nominal_peak_torque4`` [N m] sets the undersized rating (0.6 x) of ``saturate4``.
+
+    Parameters
+    ----------
+    case : FaultCase
+        The case.
+    worst_time : float
+        Time of the power cut [s].
+    nominal_peak_torque4 : float
+        Nominal peak |actuator-4 torque| [N m].
+    event_time : float
+        Time of the other faults [s].
+    duration : float
+        Length of each scenario [s].
+
+    Returns
+    -------
+    tuple of Scenario
+        The scenarios.
     """
     te, d = event_time, duration
     lim = case.limits
@@ -366,7 +194,7 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
     dw = max(d, worst_time + case.bounds.standstill_time + 0.5)
     low = replace(lim, torque_rating_4=0.6 * nominal_peak_torque4)
     stop = (Layer.USER_STOPPED, Layer.USER_LEFT, Layer.REVERSE, Layer.OVERSPEED,
-            Layer.PATH_DEVIATION)
+            Layer.PATH_DEVIATION, Layer.OVERLOAD)  # OVERLOAD: the user overpowers 4
     return (
         Scenario("nominal", "nominal run (DeJong sec. 6.2 user)", d),
         Scenario("user_stops", "user stops pushing mid-stride (stands still)", ds + 2,
@@ -408,6 +236,37 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
     :func:`default_limits` derives the ratings and thresholds from it, then
     ``limit_overrides`` (SafetyLimits field -> value, SI) replace single values.
 
+    Parameters
+    ----------
+    device : Device
+        The mechanism.
+    reference : Theta4Reference
+        The commanded path.
+    users : dict of str to UserForce
+        The scenarios' users (:func:`user_variants`), ``"nominal"`` among them.
+    controller : PathController
+        The path controller.
+    desired_path : PathLike, optional
+        The desired path, for the path error; None: the commanded one.
+    bounds : FaultBounds, optional
+        The pass criteria; None: the defaults.
+    limits : SafetyLimits, optional
+        Given limits; None: derived from the probe.
+    limit_overrides : dict of str to float, optional
+        Single limits replaced (SI).
+    direction : int
+        Sense of pedalling, +1 or -1.
+    initial_cadence : float
+        |theta3'| at the start [rad/s].
+    rate : float
+        RK4 rate asked for [Hz] (:func:`fault_rate` may raise it).
+    feedforward : bool
+        Whether the controller's feedforward is on.
+    theta3_start : float
+        theta3 at the start [rad].
+    probe_duration : float
+        Length of the probe run [s].
+
     Returns
     -------
     (FaultCase, FaultRun)
@@ -416,20 +275,37 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
     big = SafetyLimits(torque_rating_4=1e9, power_rating_4=1e12, torque_rating_3=1e9,
                        power_rating_3=1e12, max_path_error=1.0, max_pedal_speed=1e3,
                        max_cadence=1e3, direction=direction)
+    m4 = float(np.min(effective_inertia(device, reference, controller.projection)[1]))
+    rate, note = fault_rate(device, reference, rate)
     case = FaultCase(device, reference, users, controller, big, bounds or FaultBounds(),
                      desired_path, direction, initial_cadence, rate, feedforward=feedforward,
-                     theta3_start=theta3_start)
+                     theta3_start=theta3_start, theta4_inertia=m4, rate_note=note)
     probe = simulate_faulted(case, Scenario("probe", "nominal probe", probe_duration))
     if limits is None:
-        limits = default_limits(device, probe, users, reference, direction=direction,
-                                **(limit_overrides or {}))
+        slow = simulate_faulted(case, Scenario("probe_250", "nominal probe at 250 Hz",
+                                               probe_duration, control_rate=250.0))
+        limits = default_limits(device, probe, users, reference, probes=(slow,),
+                                direction=direction, **(limit_overrides or {}))
     elif limit_overrides:
         limits = replace(limits, **limit_overrides)  # type: ignore[arg-type]
     return replace(case, limits=limits), probe
 
 
 def worst_moment(run: FaultRun, after: float = 1.0) -> float:
-    """Time [s] of the largest |actuator-4 torque| in the cycle that follows ``after``."""
+    """Time [s] of the largest |actuator-4 torque| in the cycle that follows ``after``.
+
+    Parameters
+    ----------
+    run : FaultRun
+        A fault run.
+    after : float
+        Start of the search [s].
+
+    Returns
+    -------
+    float
+        The time [s].
+    """
     w = max(abs(float(np.mean(run.omega34[:, 0]))), 1e-6)
     sel = (run.t >= after) & (run.t < after + TWO_PI / w)
     if not sel.any():
@@ -445,6 +321,19 @@ def worst_power_loss_moment(case: FaultCase, probe: FaultRun, *, after: float = 
     Scans ``n`` instants over the cycle that follows ``after`` (plus the instant of the
     largest actuator-4 torque, :func:`worst_moment`) with a short power-loss run each
     (``settle`` [s] after the cut) and returns the worst.
+
+    Parameters
+    ----------
+    case : FaultCase
+        The case.
+    probe : FaultRun
+        Its nominal probe run.
+    after : float
+        Start of the scanned cycle [s].
+    n : int
+        Instants scanned.
+    settle : float
+        Length of each power-loss run after the cut [s].
 
     Returns
     -------
@@ -466,7 +355,26 @@ def worst_power_loss_moment(case: FaultCase, probe: FaultRun, *, after: float = 
 def run_all(case: FaultCase, probe: FaultRun, *, duration: float = 6.0,
             rng: np.random.Generator | None = None,
             progress: Any = None) -> tuple[ScenarioResult, ...]:
-    """Run :func:`standard_scenarios` on ``case`` (``progress(name)`` is called before each)."""
+    """Run :func:`standard_scenarios` on ``case`` (``progress(name)`` is called before each).
+
+    Parameters
+    ----------
+    case : FaultCase
+        The case.
+    probe : FaultRun
+        Its nominal probe run.
+    duration : float
+        Length of each scenario [s].
+    rng : numpy.random.Generator, optional
+        For the scenarios' noise; None: a fixed seed.
+    progress : callable, optional
+        ``progress(name)`` before each scenario.
+
+    Returns
+    -------
+    tuple of ScenarioResult
+        One per scenario, in order.
+    """
     rng = np.random.default_rng(0) if rng is None else rng
     out = []
     pk4 = float(np.max(np.abs(probe.tau34[:, 1])))

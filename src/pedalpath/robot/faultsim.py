@@ -21,10 +21,10 @@ holds to integration accuracy (``W_damper, W_brakes <= 0``: heat).  A run whose 
 drift, whose state turns NaN or blows up, or whose A-frame cannot close stops with
 :class:`~pedalpath.exceptions.SimulationError` and a diagnosis.
 
-The inputs (:class:`~pedalpath.robot.faults.FaultCase`,
-:class:`~pedalpath.robot.faults.Scenario`) and the criteria are defined in
-:mod:`pedalpath.robot.faults`, which re-exports :func:`simulate_faulted`,
-:class:`FaultRun` and :data:`BOOKS`; this module does not import it at run time.
+The inputs (:class:`~pedalpath.robot.faultcase.FaultCase`,
+:class:`~pedalpath.robot.faultcase.Scenario`) are defined in
+:mod:`pedalpath.robot.faultcase`; :mod:`pedalpath.robot.faults` re-exports
+:func:`simulate_faulted`, :class:`FaultRun` and :data:`BOOKS`.
 
 References
 ----------
@@ -35,8 +35,8 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,11 +46,9 @@ from pedalpath.robot import _dyn_kernels as DK
 from pedalpath.robot import _safety_kernels as SK
 from pedalpath.robot import dynamics as dyn
 from pedalpath.robot.control import Theta4Reference
+from pedalpath.robot.faultcase import FaultCase, Scenario
+from pedalpath.robot.postprocess import commanded_path_error, desired_path_error, energy
 from pedalpath.robot.safety import Layer, Mode, Reading, initial_state, supervise
-from pedalpath.robot.simulate import commanded_path_error, polyline_distance
-
-if TYPE_CHECKING:  # faults imports this module; the types are only annotations here
-    from pedalpath.robot.faults import FaultCase, Scenario
 
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -138,6 +136,41 @@ class FaultRun:
 
 
 
+def sampled_gains(case: FaultCase, control_rate: float) -> tuple[float, float, float]:
+    """Gains ``(K, B)`` of the path controller sampled at ``control_rate`` [Hz] and the
+    stability factor ``c`` applied to them.
+
+    The design's gains are for ``case.gain_rate``; at a lower rate ``r`` they scale by
+    ``(r/gain_rate)^2`` and ``r/gain_rate`` (same ``omega_n Ts``).  Where the sampled loop
+    (zero-order hold, backward-difference rates) would still be unstable on the smallest
+    effective theta4 inertia along the path (``case.theta4_inertia``,
+    :func:`pedalpath.robot.stability.effective_inertia`), both are lowered further by
+    ``c^2`` and ``c`` to a spectral radius of 0.98
+    (:func:`pedalpath.robot.stability.gain_factor`); ``c = 1`` where they are stable.
+
+    Parameters
+    ----------
+    case : FaultCase
+        The case.
+    control_rate : float
+        The control loop's rate [Hz].
+
+    Returns
+    -------
+    (K, B, c) : tuple of float
+        Gains [N m/rad], [N m s/rad] and the factor [-].
+    """
+    from pedalpath.robot.stability import gain_factor
+
+    gs = min(1.0, control_rate / case.gain_rate)
+    k, b = case.controller.stiffness * gs * gs, case.controller.damping * gs
+    m = case.theta4_inertia
+    if m is None or not case.controller.enabled:
+        return k, b, 1.0
+    c = gain_factor(k, b, m, 1.0 / control_rate)
+    return k * c * c, b * c, c
+
+
 def _measure(theta: float, quant: float, noise: float, rng: np.random.Generator) -> float:
     if noise > 0.0:
         theta += float(rng.normal(0.0, noise))
@@ -170,63 +203,29 @@ def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float
     theta3_start = case.theta3_start if theta3_start is None else theta3_start
     lim = scenario.limits or case.limits
     dev = case.device.validate()
-    sub = int(round(case.rate / scenario.control_rate))
-    if sub < 1 or abs(sub * scenario.control_rate - case.rate) > 1e-6 * case.rate:
-        raise DesignError(f"scenario.control_rate: {scenario.control_rate:g} Hz; expected a "
-                          f"divisor of the integration rate {case.rate:g} Hz",
-                          field="scenario.control_rate")
-    for _t, name in scenario.user_events:
-        if name not in case.users:
-            raise DesignError(f"scenario.user_events: {name!r}; expected one of "
-                              + ", ".join(repr(k) for k in case.users), field="user_events")
+    sub = _substeps(case, scenario)
     dt = 1.0 / case.rate
     ts = sub * dt
     n = max(1, int(round(scenario.duration / ts)))
     p = dyn.pack_device(dev, case.gravity)
-    ref = case.reference.packed()
     zero_ref = np.zeros((2, 1))
-    zero_usr = np.zeros((4, 1))
-    gs = min(1.0, scenario.control_rate / case.gain_rate)
-    ctl = np.array([case.controller.projection.code, case.controller.stiffness * gs * gs,
-                    case.controller.damping * gs, 1.0,
+    k_gain, b_gain, _c = sampled_gains(case, scenario.control_rate)
+    ctl = np.array([case.controller.projection.code, k_gain, b_gain, 1.0,
                     1.0 if case.controller.enabled else 0.0, 0.0])
-    ff_on = case.feedforward and case.controller.enabled
     b_nom = dev.differential.damping
-    if initial_state_override is not None:
-        x = np.array(initial_state_override, dtype=float).reshape(4)
-    else:
-        w3 = case.direction * case.initial_cadence
-        f0 = float(case.reference.evaluate(theta3_start))
-        w4 = float(case.reference.derivative(theta3_start, 1)) * w3
-        x = np.array([theta3_start + f0, theta3_start - f0, w3 + w4, w3 - w4])  # eq. (1)
-    if not np.all(np.isfinite(x)) or not np.isfinite(dyn.pedal_xz(p, x[:2])[1]):
-        raise SimulationError(_diagnose(SK.NO_CLOSURE, 0.0, x, p, case.reference)
-                              + " (initial state)")
-    quant = 0.0 if scenario.encoder_counts is None else TWO_PI / scenario.encoder_counts
+    x = _start(case, p, theta3_start, initial_state_override)
     events = sorted(scenario.user_events)
     usr = np.ascontiguousarray(case.users["nominal"].coefficients, dtype=float)
-    m44 = float(np.min(np.linalg.eigvalsh(dyn.mass_matrix(p, x[:2]))))
-    c4 = 2.0 * math.sqrt(BRAKE_STIFFNESS * max(m44, 1e-3))
-    c3 = 2.0 * math.sqrt(BRAKE_STIFFNESS * max(dev.differential.flywheel_inertia, 1e-3))
-    cmd = np.zeros(SK.N_CMD)
-    cmd[3] = 1.0
-    cmd[4], cmd[5], cmd[6] = BRAKE_STIFFNESS, c3, lim.hold_torque_3
-    cmd[9], cmd[10], cmd[11] = BRAKE_STIFFNESS, c4, lim.hold_torque_4
-    cmd[14], cmd[15] = lim.power_rating_3, lim.power_rating_4
+    cmd = _brake_command(dev, lim, p, x)
     books = np.zeros(6)
-    buf_s = np.empty((sub, 4))
-    buf_p = np.empty((sub, 6))
-    S = np.empty((n + 1, 4))
-    B = np.zeros((n + 1, 6))
+    buf_s, buf_p = np.empty((sub, 4)), np.empty((sub, 6))
+    S, B = np.empty((n + 1, 4)), np.zeros((n + 1, 6))
     tau = np.zeros((n + 1, 2))
     damp = np.full(n + 1, b_nom)
     mode = np.zeros(n + 1, dtype=int)
     powered = np.ones(n + 1, dtype=bool)
     S[0] = x
-    m_prev = [_measure(x[0] - x[2] * ts, quant, 0.0, rng), _measure(x[1] - x[3] * ts, quant,
-                                                                  0.0, rng)]
-    rates = [x[2], x[3]]
-    last_valid = (-ts, m_prev[0], m_prev[1])
+    enc = _Encoder(case.reference.packed(), scenario, x, ts, rng)
     st = initial_state()
     ev = 0
     e0 = float(_energy(p, S[:1])[0])
@@ -239,65 +238,25 @@ def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float
         power_ok = scenario.power_loss_time is None or t < scenario.power_loss_time - 1e-12
         drop = scenario.dropout is not None and (
             scenario.dropout[0] <= t < scenario.dropout[0] + scenario.dropout[1])
-        if drop:  # dead reckoning along the commanded path from the last valid sample
-            age = t - last_valid[0]
-            w3p = 0.5 * (rates[0] + rates[1])
-            t3p = 0.5 * (last_valid[1] + last_valid[2]) + w3p * age
-            fq, fqp, _u, _v = DK.series(ref, zero_usr, t3p)
-            m1, m2 = t3p + fq, t3p - fq  # DeJong eq. (1), inverted
-            e1, e2 = w3p * (1.0 + fqp), w3p * (1.0 - fqp)
-        else:
-            m1 = _measure(x[0], quant, scenario.encoder_noise, rng)
-            m2 = _measure(x[1], quant, scenario.encoder_noise, rng)
-            gap = t - last_valid[0]
-            if gap > 1.5 * ts:  # first sample after a dropout: mean rate over the gap
-                e1, e2 = (m1 - last_valid[1]) / gap, (m2 - last_valid[2]) / gap
-            else:  # backward difference
-                e1, e2 = (m1 - m_prev[0]) / ts, (m2 - m_prev[1]) / ts
-            rates = [e1, e2]
-            last_valid = (t, m1, m2)
-        m_prev = [m1, m2]
-        th3m, th4m = 0.5 * (m1 + m2), 0.5 * (m1 - m2)  # DeJong eq. (1)
-        w3m, w4m = 0.5 * (e1 + e2), 0.5 * (e1 - e2)
-        f, fp, _fx, _fz = DK.series(ref, zero_usr, th3m)
-        c3t, c4t = DK.control(ctl, f, fp, th4m, w3m, w4m)  # DeJong eq. (5), projected
-        if ctl[4] == 0.0:
-            c3t, c4t = 0.0, 0.0  # controller switched off (free run)
-        j11, j12, j21, j22 = DK.pedal_jac(p, m1, m2)
-        xt4 = math.hypot(j11 - j12, j21 - j22)  # |d pedal / d theta4|
-        vx, vz = j11 * e1 + j12 * e2, j21 * e1 + j22 * e2
-        _a, _b, fx, fz = DK.series(zero_ref, usr, 0.5 * (x[0] + x[1]))  # pedal load cell
-        if ff_on:
-            qa, qb = j11 * fx + j21 * fz, j12 * fx + j22 * fz  # J^T F
-            u3, u4 = qa + qb, qa - qb  # DeJong eq. (2)
-            un = -fp * u3 + u4  # (normal . tau_user) sqrt(1 + f'^2)
-            if ctl[0] == 1.0:
-                c4t -= un  # tau3 = 0 reading, DeJong eq. (3)
-            else:
-                c3t += fp * un / (1.0 + fp * fp)
-                c4t -= un / (1.0 + fp * fp)
-        reading = Reading(t, w3m, abs(th4m - f) * xt4, math.hypot(vx, vz), math.hypot(fx, fz),
-                          fx * vx + fz * vz, not drop, power_ok, estop)
-        dec, st = supervise(lim, st, reading, c3t, c4t, w4m, b_nom)
+        m1, m2, e1, e2 = enc.read(t, x, drop)
+        c3t, c4t, reading = _control(p, ctl, enc.ref, usr, x, (m1, m2, e1, e2),
+                                     case.feedforward and case.controller.enabled)
+        reading = replace(reading, t=t, sensor_ok=not drop, power_ok=power_ok, estop=estop)
+        dec, st = supervise(lim, st, reading, c3t, c4t, 0.5 * (e1 - e2), b_nom)
         t3a, t4a = (dec.tau3, dec.tau4) if power_ok else (0.0, 0.0)
-        th3, th4 = 0.5 * (x[0] + x[1]), 0.5 * (x[0] - x[1])
         if dec.brake3 and cmd[8] == 0.0:
-            cmd[7], cmd[8] = th3, 1.0  # the brake clamps where the shaft is
+            cmd[7], cmd[8] = 0.5 * (x[0] + x[1]), 1.0  # the brake clamps where the shaft is
         if dec.brake4 and cmd[13] == 0.0:
-            cmd[12], cmd[13] = th4, 1.0
+            cmd[12], cmd[13] = 0.5 * (x[0] - x[1]), 1.0
         cmd[0], cmd[1], cmd[2] = t3a, t4a, dec.damping
         status, k = SK.run_steps(p, zero_ref, usr, x, dt, sub, cmd, books, buf_s, buf_p)
         if status != SK.OK:
             raise SimulationError(_diagnose(status, t + k * dt, x, p, case.reference))
         if abs(x[2]) > 200.0 or abs(x[3]) > 200.0:
             raise SimulationError(f"blow-up: crank rates ({x[2]:.1f}, {x[3]:.1f}) rad/s "
-                                  "exceed 200 rad/s "
-                                  + _where(t + ts, x, p, case.reference))
-        S[i + 1] = x
-        B[i + 1] = books
-        tau[i] = (t3a, t4a)
-        damp[i] = dec.damping
-        mode[i] = MODE_CODE[dec.mode]
+                                  "exceed 200 rad/s " + _where(t + ts, x, p, case.reference))
+        S[i + 1], B[i + 1], tau[i] = x, books, (t3a, t4a)
+        damp[i], mode[i] = dec.damping, MODE_CODE[dec.mode]
         powered[i] = power_ok and dec.mode in (Mode.RUN, Mode.BRAKING)
         if i % 2000 == 1999:
             _check_books(p, S, B, i - 1999, i + 2, e0, dt * sub * (i + 1))
@@ -306,9 +265,123 @@ def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float
     return _assemble(case, p, t_out, S, B, tau, damp, mode, powered, st)
 
 
+def _substeps(case: FaultCase, scenario: Scenario) -> int:
+    """RK4 steps per control sample; checks the control rate and the user events."""
+    sub = int(round(case.rate / scenario.control_rate))
+    if sub < 1 or abs(sub * scenario.control_rate - case.rate) > 1e-6 * case.rate:
+        raise DesignError(f"scenario.control_rate: {scenario.control_rate:g} Hz; expected a "
+                          f"divisor of the integration rate {case.rate:g} Hz",
+                          field="scenario.control_rate")
+    for _t, name in scenario.user_events:
+        if name not in case.users:
+            raise DesignError(f"scenario.user_events: {name!r}; expected one of "
+                              + ", ".join(repr(k) for k in case.users), field="user_events")
+    return sub
+
+
+def _start(case: FaultCase, p: FloatArray, theta3_start: float,
+           override: FloatArray | None) -> FloatArray:
+    """Initial state on the commanded path at the initial cadence (or ``override``)."""
+    if override is not None:
+        x = np.array(override, dtype=float).reshape(4)
+    else:
+        w3 = case.direction * case.initial_cadence
+        f0 = float(case.reference.evaluate(theta3_start))
+        w4 = float(case.reference.derivative(theta3_start, 1)) * w3
+        x = np.array([theta3_start + f0, theta3_start - f0, w3 + w4, w3 - w4])  # eq. (1)
+    if not np.all(np.isfinite(x)) or not np.isfinite(dyn.pedal_xz(p, x[:2])[1]):
+        raise SimulationError(_diagnose(SK.NO_CLOSURE, 0.0, x, p, case.reference)
+                              + " (initial state)")
+    return x
+
+
+def _brake_command(dev: Any, lim: Any, p: FloatArray, x: FloatArray) -> FloatArray:
+    """The packed command vector of :mod:`pedalpath.robot._safety_kernels` (brakes open):
+    clamps of :data:`BRAKE_STIFFNESS`, critically damped on the inertias they hold."""
+    m44 = float(np.min(np.linalg.eigvalsh(dyn.mass_matrix(p, x[:2]))))
+    c4 = 2.0 * math.sqrt(BRAKE_STIFFNESS * max(m44, 1e-3))
+    c3 = 2.0 * math.sqrt(BRAKE_STIFFNESS * max(dev.differential.flywheel_inertia, 1e-3))
+    cmd = np.zeros(SK.N_CMD)
+    cmd[3] = 1.0
+    cmd[4], cmd[5], cmd[6] = BRAKE_STIFFNESS, c3, lim.hold_torque_3
+    cmd[9], cmd[10], cmd[11] = BRAKE_STIFFNESS, c4, lim.hold_torque_4
+    cmd[14], cmd[15] = lim.power_rating_3, lim.power_rating_4
+    return cmd
+
+
+class _Encoder:
+    """The theta1/theta2 encoders: quantized, optionally noisy readings, backward-difference
+    rates, and dead reckoning along the commanded path through a dropout."""
+
+    def __init__(self, ref: FloatArray, scenario: Scenario, x: FloatArray, ts: float,
+                 rng: np.random.Generator) -> None:
+        self.ref, self.ts, self.rng = ref, ts, rng
+        self.quant = 0.0 if scenario.encoder_counts is None else TWO_PI / scenario.encoder_counts
+        self.noise = scenario.encoder_noise
+        self.prev = [_measure(x[0] - x[2] * ts, self.quant, 0.0, rng),
+                     _measure(x[1] - x[3] * ts, self.quant, 0.0, rng)]
+        self.rates = [x[2], x[3]]
+        self.last_valid = (-ts, self.prev[0], self.prev[1])
+
+    def read(self, t: float, x: FloatArray, drop: bool) -> tuple[float, float, float, float]:
+        """Angles and rates ``(m1, m2, e1, e2)`` the controller sees at ``t``."""
+        lv = self.last_valid
+        if drop:  # dead reckoning along the commanded path from the last valid sample
+            w3p = 0.5 * (self.rates[0] + self.rates[1])
+            t3p = 0.5 * (lv[1] + lv[2]) + w3p * (t - lv[0])
+            fq, fqp, _u, _v = DK.series(self.ref, _ZERO_USR, t3p)
+            m1, m2 = t3p + fq, t3p - fq  # DeJong eq. (1), inverted
+            e1, e2 = w3p * (1.0 + fqp), w3p * (1.0 - fqp)
+        else:
+            m1 = _measure(x[0], self.quant, self.noise, self.rng)
+            m2 = _measure(x[1], self.quant, self.noise, self.rng)
+            gap = t - lv[0]
+            if gap > 1.5 * self.ts:  # first sample after a dropout: mean rate over the gap
+                e1, e2 = (m1 - lv[1]) / gap, (m2 - lv[2]) / gap
+            else:  # backward difference
+                e1, e2 = (m1 - self.prev[0]) / self.ts, (m2 - self.prev[1]) / self.ts
+            self.rates = [e1, e2]
+            self.last_valid = (t, m1, m2)
+        self.prev = [m1, m2]
+        return m1, m2, e1, e2
+
+
+_ZERO_USR = np.zeros((4, 1))
+_ZERO_REF = np.zeros((2, 1))
+
+
+def _control(p: FloatArray, ctl: FloatArray, ref: FloatArray, usr: FloatArray, x: FloatArray,
+             meas: tuple[float, float, float, float],
+             ff_on: bool) -> tuple[float, float, Reading]:
+    """Path-controller torques from the measurements (DeJong eq. (5), projected), plus the
+    load-cell feedforward, and the supervisor's reading (times and flags left to fill)."""
+    m1, m2, e1, e2 = meas
+    th3m, th4m = 0.5 * (m1 + m2), 0.5 * (m1 - m2)  # DeJong eq. (1)
+    w3m, w4m = 0.5 * (e1 + e2), 0.5 * (e1 - e2)
+    f, fp, _fx, _fz = DK.series(ref, _ZERO_USR, th3m)
+    c3t, c4t = DK.control(ctl, f, fp, th4m, w3m, w4m)
+    if ctl[4] == 0.0:
+        c3t, c4t = 0.0, 0.0  # controller switched off (free run)
+    j11, j12, j21, j22 = DK.pedal_jac(p, m1, m2)
+    xt4 = math.hypot(j11 - j12, j21 - j22)  # |d pedal / d theta4|
+    vx, vz = j11 * e1 + j12 * e2, j21 * e1 + j22 * e2
+    _a, _b, fx, fz = DK.series(_ZERO_REF, usr, 0.5 * (x[0] + x[1]))  # pedal load cell
+    if ff_on:
+        qa, qb = j11 * fx + j21 * fz, j12 * fx + j22 * fz  # J^T F
+        u3, u4 = qa + qb, qa - qb  # DeJong eq. (2)
+        un = -fp * u3 + u4  # (normal . tau_user) sqrt(1 + f'^2)
+        if ctl[0] == 1.0:
+            c4t -= un  # tau3 = 0 reading, DeJong eq. (3)
+        else:
+            c3t += fp * un / (1.0 + fp * fp)
+            c4t -= un / (1.0 + fp * fp)
+    reading = Reading(0.0, w3m, abs(th4m - f) * xt4, math.hypot(vx, vz), math.hypot(fx, fz),
+                      fx * vx + fz * vz, theta3=th3m)
+    return c3t, c4t, reading
+
+
 def _energy(p: FloatArray, S: FloatArray) -> FloatArray:
-    return np.asarray(dyn.kinetic_energy(p, S[:, :2], S[:, 2:])
-                      + dyn.potential_energy(p, S[:, :2]))
+    return energy(p, S[:, :2], S[:, 2:])
 
 
 def _residual(p: FloatArray, S: FloatArray, B: FloatArray) -> tuple[float, float]:
@@ -357,8 +430,7 @@ def _assemble(case: FaultCase, p: FloatArray, t: FloatArray, S: FloatArray, B: F
     J = dyn.pedal_jacobian(p, q)
     v = np.einsum("nij,nj->ni", J, qd)
     if case.desired_path is not None:
-        dense = np.asarray(case.desired_path.evaluate(np.arange(8192) / 8192.0), dtype=float)
-        err = polyline_distance(dense, pedal)
+        err = desired_path_error(case.desired_path, pedal)
     else:
         err = commanded_path_error(p, case.reference, th34[:, 0], pedal)
     res, scale = _residual(p, S, B)

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
+from pedalpath.robot.control import Theta4Reference, fit_fourier
 from pedalpath.robot.device import Device
 from pedalpath.robot.kinematics import JointPath, PathLike, inverse_path, pedal_from_theta34
 
@@ -88,6 +89,12 @@ class Theta4Fourier:
         """``[a0, a1, b1, ..., aK, bK]`` [rad]."""
         return np.concatenate([[self.a0], np.column_stack([self.a, self.b]).ravel()])
 
+    def reference(self) -> Theta4Reference:
+        """The same series as the controller's :class:`~pedalpath.robot.control.Theta4Reference`
+        (exact coefficients; the one evaluation of the theta4 model)."""
+        return Theta4Reference(np.concatenate([[self.a0], self.a]),
+                               np.concatenate([[0.0], self.b]))
+
     def evaluate(self, theta3: ArrayLike) -> FloatArray:
         """theta4 [rad] at ``theta3`` [rad] (DeJong 2011, sec. 5.5)."""
         return self.derivative(theta3, 0)
@@ -96,29 +103,13 @@ class Theta4Fourier:
         """``d^m theta4 / d theta3^m`` at ``theta3`` [rad] (``m = order >= 0``)."""
         if not isinstance(order, int | np.integer) or order < 0:
             raise DesignError(f"order: {order!r}; expected an integer >= 0", field="order")
-        t = np.asarray(theta3, dtype=float)
-        k = np.arange(1, self.order + 1, dtype=float)
-        ph = t[..., None] * k + order * np.pi / 2.0  # d/dt cos(kt) = k cos(kt + pi/2)
-        f = k**order
-        val = np.cos(ph) @ (self.a * f) + np.sin(ph) @ (self.b * f)
-        return val + (self.a0 if order == 0 else 0.0)
+        return self.reference().derivative(theta3, int(order))
 
 
 def _fit(
     theta3: FloatArray, theta4: FloatArray, order: int
 ) -> tuple[float, FloatArray, FloatArray]:
-    t = np.mod(theta3, 2.0 * np.pi)
-    # trapezoid weights in theta3 over one turn (continuous L2 norm)
-    srt = np.argsort(t)
-    ts = t[srt]
-    gaps = np.diff(np.concatenate([ts, ts[:1] + 2.0 * np.pi]))
-    w = np.empty_like(t)
-    w[srt] = 0.5 * (gaps + np.roll(gaps, 1))
-    k = np.arange(1, order + 1)
-    A = np.concatenate([np.ones((t.size, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))], 1)
-    sw = np.sqrt(w)
-    coef, *_ = np.linalg.lstsq(A * sw[:, None], theta4 * sw, rcond=None)
-    return float(coef[0]), coef[1 : order + 1], coef[order + 1 :]
+    return fit_fourier(np.asarray(theta3, dtype=float), np.asarray(theta4, dtype=float), order)
 
 
 def pedal_errors(
@@ -128,6 +119,22 @@ def pedal_errors(
 
     The path error is the distance to the desired ``path`` (Newton projection
     on its parameter, started from the sample's own parameter).
+
+    Parameters
+    ----------
+    device : Device
+        The mechanism.
+    path : PathLike
+        The desired path [m].
+    joint_path : JointPath
+        The path in joint space.
+    model : Theta4Fourier
+        The Fourier reference.
+
+    Returns
+    -------
+    (path_error, pointwise_error) : tuple of ndarray
+        [m] per sample.
     """
     t3 = joint_path.theta3
     xm = pedal_from_theta34(device, t3, model.evaluate(t3))

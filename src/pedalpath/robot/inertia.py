@@ -40,7 +40,20 @@ __all__ = ["ApparentInertia", "apparent_inertia", "periodic_derivative"]
 
 
 def periodic_derivative(values: FloatArray, period: float = 1.0) -> FloatArray:
-    """d/du of samples of a ``period``-periodic function at equal steps (FFT, axis 0)."""
+    """d/du of samples of a ``period``-periodic function at equal steps (FFT, axis 0).
+
+    Parameters
+    ----------
+    values : ndarray
+        Samples over one period, along axis 0.
+    period : float
+        Period in u.
+
+    Returns
+    -------
+    ndarray
+        The derivative samples.
+    """
     v = np.asarray(values, dtype=float)
     n = v.shape[0]
     k = np.fft.rfftfreq(n, d=period / n) * 2.0 * math.pi

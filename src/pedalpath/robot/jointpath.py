@@ -1,7 +1,7 @@
 r"""A desired pedal path in the cyclic robot's four spaces (DeJong 2011, Fig. 6, sec. 5.2-5.4).
 
 The point maps between the pedal, slider, crank and differential spaces, their
-Jacobians and Hessians are in :mod:`pedalpath.robot.kinematics`; this module works on
+Jacobians and Hessians are in :mod:`pedalpath.robot.slidercrank`; this module works on
 whole closed paths (period 1 in the path parameter ``u``):
 
 * :func:`slider_profile` samples the path and maps it through the A-frame inverse to
@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.device import CrankArm, Device
-from pedalpath.robot.kinematics import crank_angle_from_slider, pedal_from_sliders
+from pedalpath.robot.slidercrank import crank_angle_from_slider, pedal_from_sliders
 
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -176,6 +176,20 @@ def slider_profile(device: Device, path: PathLike, n: int = 720) -> SliderProfil
     The extremes of each slider are refined by Newton's method on ``dd/du = 0``
     using the path's analytic derivatives, so a device dimensioned from them
     touches the boundaries to rounding.
+
+    Parameters
+    ----------
+    device : Device
+        The mechanism (A-frame and rail).
+    path : PathLike
+        The desired pedal path [m].
+    n : int
+        Samples.
+
+    Returns
+    -------
+    SliderProfile
+        Slider positions [m] along the path and their extremes.
     """
     if not isinstance(n, int | np.integer) or n < 16:
         raise DesignError(f"n: {n!r}; expected an integer >= 16 samples per cycle", field="n")
@@ -337,6 +351,24 @@ def inverse_path(
         raise DesignError(f"direction: {direction!r}; expected +1 or -1", field="direction")
     prof = profile if profile is not None and profile.u.size == n else slider_profile(
         device, path, n)
+    maps = _stroke_maps(device, prof, contact_tol)
+    u = prof.u
+    dd = np.empty_like(prof.d)
+    for i in range(2):
+        dd[i] = _snap(prof.d[i], maps[i], prof.extreme_d[i])  # snap onto the stroke
+    pedal = pedal_from_sliders(device, dd[0], dd[1])
+    snap = float(np.max(np.hypot(*(pedal - prof.pedal).T)))
+    t1, t2 = _crank_angles(device, prof, dd, direction)
+    cu = prof.extreme_u.reshape(4)
+    ct = _contact_angles(device, path, prof, maps, cu, (t1, t2), direction)
+    t3, t4 = 0.5 * (t1 + t2), 0.5 * (t1 - t2)  # DeJong 2011, eq. (1) integrated
+    return JointPath(u, pedal, dd[0], dd[1], t1, t2, t3, t4, cu, ct, direction, snap)
+
+
+def _stroke_maps(device: Device, prof: SliderProfile,
+                 contact_tol: float) -> list[tuple[float, float]]:
+    """Each crank's stroke ``(lo, hi)`` [m] that its slider's range along the path maps
+    onto; DesignError naming every reason the path is not valid on the device."""
     reasons = []
     if not np.all(np.isfinite(prof.d)):
         reasons.append("the pantograph cannot reach the path height")
@@ -365,44 +397,52 @@ def inverse_path(
             "touches each of the four crank-singularity boundaries once per cycle",
             field="path",
         )
-    u = prof.u
-    dd = np.empty_like(prof.d)
-    for i in range(2):
-        lo, hi = maps[i]
-        plo, phi = prof.extreme_d[i]
-        dd[i] = lo + (prof.d[i] - plo) * (hi - lo) / (phi - plo)  # snap onto the stroke
-        dd[i] = np.clip(dd[i], lo, hi)
-    pedal = pedal_from_sliders(device, dd[0], dd[1])
-    snap = float(np.max(np.hypot(*(pedal - prof.pedal).T)))
+    return maps
 
+
+def _snap(d: ArrayLike, stroke: tuple[float, float], extremes: FloatArray) -> FloatArray:
+    """Slider positions mapped affinely from the path's range ``extremes`` onto ``stroke``."""
+    lo, hi = stroke
+    plo, phi = extremes
+    return np.clip(lo + (d - plo) * (hi - lo) / (phi - plo), lo, hi)
+
+
+def _crank_angles(device: Device, prof: SliderProfile, dd: FloatArray,
+                  direction: int) -> tuple[FloatArray, FloatArray]:
+    """Unwrapped crank angles [rad] along the snapped slider positions ``dd``, normalised:
+    theta1[0] in [0, 2 pi), phase theta1[0] - theta2[0] in [-pi, pi)."""
+    cranks = (device.crank1, device.crank2)
     th = []
     for i in range(2):
         raw = _theta_samples(
-            cranks[i], device.rail_z, dd[i], u, prof.extreme_u[i, 0], prof.extreme_u[i, 1],
+            cranks[i], device.rail_z, dd[i], prof.u, prof.extreme_u[i, 0], prof.extreme_u[i, 1],
             direction,
         )
         th.append(np.unwrap(raw))
     t1, t2 = th
-    # normalise: theta1[0] in [0, 2 pi), phase theta1[0] - theta2[0] in [-pi, pi)
     t1 = t1 - TWO_PI * np.floor(t1[0] / TWO_PI)
     t2 = t2 + TWO_PI * np.round((t1[0] - t2[0]) / TWO_PI)
     if t1[0] - t2[0] >= math.pi:
         t2 = t2 + TWO_PI
+    return t1, t2
 
-    # the contacts: exact joint angles at the refined extremes
-    cu = prof.extreme_u.reshape(4)
+
+def _contact_angles(device: Device, path: PathLike, prof: SliderProfile,
+                    maps: list[tuple[float, float]], cu: FloatArray,
+                    theta: tuple[FloatArray, FloatArray], direction: int) -> FloatArray:
+    """The contacts: exact joint angles [rad], shape (4, 2), at the refined extremes ``cu``,
+    on the turns of ``theta`` (the sampled crank angles)."""
+    cranks = (device.crank1, device.crank2)
+    u = prof.u
     _, Dc, _ = _path_sliders(device, path, cu)
     ct = np.empty((4, 2))
     for i in range(2):
-        lo, hi = maps[i]
-        plo, phi = prof.extreme_d[i]
-        dci = np.clip(lo + (Dc[0][i] - plo) * (hi - lo) / (phi - plo), lo, hi)
+        dci = _snap(Dc[0][i], maps[i], prof.extreme_d[i])
         raw = _theta_samples(
             cranks[i], device.rail_z, dci, cu, prof.extreme_u[i, 0], prof.extreme_u[i, 1],
             direction,
         )
-        ref = np.interp(cu, np.append(u, 1.0), np.append((t1, t2)[i], (t1, t2)[i][0]
+        ref = np.interp(cu, np.append(u, 1.0), np.append(theta[i], theta[i][0]
                         + direction * TWO_PI))
         ct[:, i] = _unwrap_to(raw, ref)
-    t3, t4 = 0.5 * (t1 + t2), 0.5 * (t1 - t2)  # DeJong 2011, eq. (1) integrated
-    return JointPath(u, pedal, dd[0], dd[1], t1, t2, t3, t4, cu, ct, direction, snap)
+    return ct

@@ -172,32 +172,29 @@ class UserForceTable:
 def read_force_table(path: str | os.PathLike[str]) -> UserForceTable:
     """Read a CSV force table: columns cycle angle [deg], Fx [N], Fz [N].
 
-    A first line that is not numeric is taken as a header.  Raises DesignError on a
-    missing file, a malformed row or non-increasing angles.
+    The rules of :func:`pedalpath.shapes.read_csv_numbers` (the same reader as a path
+    CSV: strict UTF-8, ``#`` comments, one optional header line, also after comments).
+    Raises DesignError on a missing file, a malformed row or non-increasing angles.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+
+    Returns
+    -------
+    UserForceTable
+        The table (angles [rad], forces [N]).
     """
+    from pedalpath.shapes import read_csv_numbers
+
     p = FsPath(path)
     if not p.is_file():
         raise DesignError(f"user.force_table: {str(p)!r}: no such file; expected a CSV file",
                           field="user.force_table")
-    rows: list[list[float]] = []
-    for i, line in enumerate(p.read_text(encoding="utf-8", errors="replace").splitlines()):
-        if not line.strip() or line.lstrip().startswith("#"):
-            continue
-        parts = [t.strip() for t in line.split(",")]
-        try:
-            vals = [float(t) for t in parts]
-        except ValueError:
-            if not rows and i == 0:
-                continue  # header
-            raise DesignError(f"user.force_table: {p.name} line {i + 1}: {line.strip()!r}; "
-                              "expected three numbers: angle [deg], Fx [N], Fz [N]",
-                              field="user.force_table") from None
-        if len(vals) != 3:
-            raise DesignError(f"user.force_table: {p.name} line {i + 1}: {len(vals)} columns; "
-                              "expected 3 (angle [deg], Fx [N], Fz [N])",
-                              field="user.force_table")
-        rows.append(vals)
-    arr = np.asarray(rows, dtype=float).reshape(-1, 3)
+    arr = read_csv_numbers(p, 3, label=f"user.force_table: {p.name}",
+                           expected="three numbers: angle [deg], Fx [N], Fz [N]",
+                           field="user.force_table")
     return UserForceTable(np.radians(arr[:, 0]), arr[:, 1], arr[:, 2])
 
 
@@ -254,7 +251,15 @@ class UserForce:
 
 
 def cycle_angle(pedal: ArrayLike, center: ArrayLike) -> FloatArray:
-    """Polar angle of the pedal about ``center``, from +x towards +z, in [0, 2 pi) [rad]."""
+    """Polar angle of the pedal about ``center``, from +x towards +z, in [0, 2 pi) [rad].
+
+    Parameters
+    ----------
+    pedal : array_like, shape (..., 2)
+        Pedal positions [m].
+    center : array_like, shape (2,)
+        Centre [m].
+    """
     d = np.asarray(pedal, dtype=float) - np.asarray(center, dtype=float)
     return np.mod(np.arctan2(d[..., 1], d[..., 0]), 2.0 * math.pi)
 

@@ -15,7 +15,8 @@ actuation iff each slider reaches each end of its stroke exactly once per cycle
 cranks then turn monotonically, no two contacts coincide ("never at more than
 one singularity at a time"), and the pedal stays within the pantograph's
 height limits.  :func:`check_path` reports every failing condition with where
-it happens and by how much.
+it happens and by how much.  The boundaries, contacts and constant-phase paths are in
+:mod:`pedalpath.robot.workspace_maps` (re-exported here).
 
 Conventions (pedalpath's; the paper gives no numbers): a boundary counts as
 touched when the slider's range along the path meets the stroke end within
@@ -32,21 +33,28 @@ References
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from pedalpath.exceptions import DesignError
-from pedalpath.robot.device import CrankArm, Device
-from pedalpath.robot.kinematics import (
-    JointPath,
-    PathLike,
-    inverse_path,
-    pedal_from_cranks,
-    pedal_from_sliders,
-    slider_profile,
-)
+from pedalpath.robot.device import Device
+from pedalpath.robot.kinematics import JointPath, PathLike, inverse_path, slider_profile
+from pedalpath.robot.workspace_maps import CONTACT_NAMES as CONTACT_NAMES
+from pedalpath.robot.workspace_maps import Boundary as Boundary
+from pedalpath.robot.workspace_maps import TorusReach as TorusReach
+from pedalpath.robot.workspace_maps import _separation_ok as _separation_ok
+from pedalpath.robot.workspace_maps import constant_phase_path as constant_phase_path
+from pedalpath.robot.workspace_maps import constant_phase_paths as constant_phase_paths
+from pedalpath.robot.workspace_maps import contact_labels as contact_labels
+from pedalpath.robot.workspace_maps import extreme_angles as extreme_angles
+from pedalpath.robot.workspace_maps import height_limit_lines as height_limit_lines
+from pedalpath.robot.workspace_maps import pedal_at_contacts as pedal_at_contacts
+from pedalpath.robot.workspace_maps import singularity_boundaries as singularity_boundaries
+from pedalpath.robot.workspace_maps import torus_reach as torus_reach
 
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -64,157 +72,6 @@ __all__ = [
     "singularity_boundaries",
     "torus_reach",
 ]
-
-#: The four contacts, in the order used throughout (slider, end of stroke).
-CONTACT_NAMES = ("slider 1 min", "slider 1 max", "slider 2 min", "slider 2 max")
-
-
-def _crank_end_label(crank: CrankArm, end: int) -> str:
-    """'folded' / 'extended' for the stroke end (0 min, 1 max) of ``crank``."""
-    extended = (end == 1) == (crank.side == 1)
-    return "extended" if extended else "folded"
-
-
-def contact_labels(device: Device) -> tuple[str, ...]:
-    """Readable names of the four contacts, e.g. ``'crank 1 folded (slider 1 min)'``."""
-    out = []
-    for i, c in enumerate((device.crank1, device.crank2)):
-        for end in (0, 1):
-            out.append(
-                f"crank {i + 1} {_crank_end_label(c, end)} (slider {i + 1} "
-                f"{'min' if end == 0 else 'max'})"
-            )
-    return tuple(out)
-
-
-def extreme_angles(device: Device) -> FloatArray:
-    """Crank angles [rad] at the stroke ends, shape (2, 2): ``[crank, (min, max)]``."""
-    out = np.empty((2, 2))
-    for i, c in enumerate((device.crank1, device.crank2)):
-        e = c.offset(device.rail_z)
-        r, L = c.radius, c.rod_length
-        # extended: the crank pin lies on the pivot-slider line; folded: opposite the slider
-        ext = math.atan2(e, c.side * math.sqrt((L + r) ** 2 - e * e))
-        fold = math.atan2(e, c.side * math.sqrt((L - r) ** 2 - e * e)) + math.pi
-        out[i] = (fold, ext) if c.side == 1 else (ext, fold)
-    return np.mod(out, TWO_PI)
-
-
-# --------------------------------------------------------------------------- boundaries
-
-
-@dataclass(frozen=True)
-class Boundary:
-    """One singularity boundary curve (DeJong 2011, sec. 5.4.1, Fig. 9).
-
-    Attributes
-    ----------
-    name : str
-        E.g. ``"crank 1 folded (slider 1 min)"``.
-    crank : int
-        The singular crank (1 or 2).
-    end : int
-        0: its slider at the stroke minimum, 1: at the maximum.
-    theta_fixed : float
-        Angle of the singular crank [rad].
-    theta_free : ndarray (m,)
-        Angle of the other crank [rad], one full turn.
-    pedal : ndarray (m, 2)
-        Pedal locus [m]; NaN where the A-frame cannot close.
-    within_limits : ndarray (m,) of bool
-        Slider separation within the pantograph's limits (the part that bounds
-        the workspace).
-    """
-
-    name: str
-    crank: int
-    end: int
-    theta_fixed: float
-    theta_free: FloatArray
-    pedal: FloatArray
-    within_limits: NDArray[np.bool_]
-
-
-def _separation_ok(device: Device, s: FloatArray) -> NDArray[np.bool_]:
-    smin, smax = device.pantograph.separation_limits()
-    return (s >= smin) & (s <= smax)
-
-
-def singularity_boundaries(device: Device, m: int = 361) -> tuple[Boundary, ...]:
-    """The four singularity boundary curves, in the order of :data:`CONTACT_NAMES`."""
-    ang = extreme_angles(device)
-    free = np.linspace(0.0, TWO_PI, m)
-    names = contact_labels(device)
-    out = []
-    for i in range(2):
-        for end in range(2):
-            fixed = np.full(m, ang[i, end])
-            t1, t2 = (fixed, free) if i == 0 else (free, fixed)
-            pedal = pedal_from_cranks(device, t1, t2)
-            d1 = device.crank1.slider_position(t1, device.rail_z)
-            d2 = device.crank2.slider_position(t2, device.rail_z)
-            ok = _separation_ok(device, d2 - d1) & np.isfinite(pedal[:, 1])
-            out.append(
-                Boundary(names[2 * i + end], i + 1, end, float(ang[i, end]), free, pedal, ok)
-            )
-    return tuple(out)
-
-
-def height_limit_lines(device: Device) -> tuple[float, float]:
-    """(z_min, z_max) [m]: the pantograph's pedal height limits (DeJong sec. 5.4.1, note 5)."""
-    lo, hi = device.pantograph.height_limits()
-    return device.rail_z + lo, device.rail_z + hi
-
-
-def constant_phase_path(device: Device, phase: float, n: int = 360) -> FloatArray:
-    """Pedal path [m], shape (n, 2), for constant ``theta1 - theta2 = phase`` [rad].
-
-    ``theta1 = theta3 + phase/2``, ``theta2 = theta3 - phase/2``, theta3 in
-    [0, 2 pi) (DeJong 2011, sec. 5.2, Figs. 7, 8a).  NaN where the A-frame
-    cannot close.
-    """
-    t3 = TWO_PI * np.arange(n) / n
-    return pedal_from_cranks(device, t3 + 0.5 * phase, t3 - 0.5 * phase)
-
-
-def constant_phase_paths(device: Device, phases: ArrayLike, n: int = 360) -> FloatArray:
-    """Family of constant-phase paths, shape (len(phases), n, 2) [m] (DeJong Fig. 8a)."""
-    ph = np.asarray(phases, dtype=float).reshape(-1, 1)
-    t3 = TWO_PI * np.arange(n) / n
-    return pedal_from_cranks(device, t3 + 0.5 * ph, t3 - 0.5 * ph)
-
-
-@dataclass(frozen=True)
-class TorusReach:
-    """Which share of the (theta1, theta2) torus the linkage can assemble.
-
-    Attributes
-    ----------
-    cannot_close : float
-        Fraction where the A-frame cannot close (``d2 - d1 > 2 a``) [-].
-    sliders_cross : float
-        Fraction where slider 2 would be behind slider 1 (``d2 < d1``) [-].
-    outside_limits : float
-        Fraction outside the pantograph's separation limits (includes both above) [-].
-    """
-
-    cannot_close: float
-    sliders_cross: float
-    outside_limits: float
-
-
-def torus_reach(device: Device, m: int = 256) -> TorusReach:
-    """Shares of the crank-angle torus where the device cannot assemble (m x m grid)."""
-    t = TWO_PI * np.arange(m) / m
-    d1 = device.crank1.slider_position(t, device.rail_z)[:, None]
-    d2 = device.crank2.slider_position(t, device.rail_z)[None, :]
-    s = d2 - d1
-    a = device.pantograph.link_length
-    return TorusReach(
-        float(np.mean(s > 2.0 * a)),
-        float(np.mean(s < 0.0)),
-        float(np.mean(~_separation_ok(device, s))),
-    )
 
 
 # --------------------------------------------------------------------------- validity
@@ -356,7 +213,37 @@ def check_path(
         codes.append(code)
         problems.append(text)
 
-    # 1. the A-frame must reach every point
+    bad = _reach_problems(device, prof, add)
+    _height_problems(prof, hl, bad, add)
+    if bad.any():
+        return ValidityReport(False, tuple(problems), tuple(codes), nan4, nan4, math.nan, (),
+                              gaps, hr, hl, math.nan, None)
+    labels = contact_labels(device)
+    _reversal_problems(prof, add)
+    _stroke_problems(device, path, prof, labels, contact_tol, gaps, add)
+    if any(c in ("reversal", "stroke_exceeded", "boundary_missed") for c in codes):
+        return ValidityReport(False, tuple(problems), tuple(codes), nan4,
+                              prof.extreme_u.reshape(4), math.nan, (), gaps, hr, hl, math.nan,
+                              None)
+    # 6. joint space: contacts apart, cranks monotonic
+    jp = inverse_path(device, path, n, direction=direction, contact_tol=contact_tol,
+                      profile=prof)
+    c3 = np.mod(jp.contact_theta3, TWO_PI)
+    sep, pair = _circular_gaps(c3)
+    _joint_problems(jp, labels, sep, pair, min_separation, direction, add)
+    return ValidityReport(
+        not problems, tuple(problems), tuple(codes), c3, jp.contact_u.copy(), float(sep), pair,
+        gaps, hr, hl, float(np.ptp(jp.phase)), jp,
+    )
+
+
+_Add = Callable[[str, str], None]
+
+
+def _reach_problems(device: Device, prof: Any, add: _Add) -> NDArray[np.bool_]:
+    """1. The A-frame must reach every point; returns the unreachable samples."""
+    n = prof.u.size
+    z = prof.pedal[:, 1]
     bad = ~np.isfinite(prof.d[0])
     top = device.rail_z + device.pantograph.ratio * device.pantograph.link_length
     outside = np.where(z > top, z - top, device.rail_z - z)
@@ -367,7 +254,14 @@ def check_path(
         add("unreachable", f"the pedal is {side} from {_where(prof.u[s], prof.pedal[s])} to "
             f"u = {prof.u[e]:.3f}, by up to {outside[k] * 1e3:.1f} mm (reach: z in "
             f"[{device.rail_z:.3f}, {top:.3f}] m)")
-    # 2. pantograph height limits
+    return np.asarray(bad)
+
+
+def _height_problems(prof: Any, hl: tuple[float, float], bad: NDArray[np.bool_],
+                     add: _Add) -> None:
+    """2. The pantograph's height limits."""
+    n = prof.u.size
+    z = prof.pedal[:, 1]
     zlo, zhi = hl
     for mask, lim, word in ((z > zhi + 1e-12, zhi, "above the maximum"),
                             (z < zlo - 1e-12, zlo, "below the minimum")):
@@ -377,13 +271,10 @@ def check_path(
             add("height_limit", f"the pedal is {word} height {lim:.3f} m of the pantograph from "
                 f"u = {prof.u[s]:.3f} to u = {prof.u[e]:.3f}, by up to "
                 f"{abs(z[k] - lim) * 1e3:.1f} mm at {_where(prof.u[k], prof.pedal[k])}")
-    if bad.any():
-        return ValidityReport(False, tuple(problems), tuple(codes), nan4, nan4, math.nan, (),
-                              gaps, hr, hl, math.nan, None)
 
-    # 3. each slider turns exactly twice (once at each end): else a crank reverses
-    cranks = (device.crank1, device.crank2)
-    labels = contact_labels(device)
+
+def _reversal_problems(prof: Any, add: _Add) -> None:
+    """3. Each slider turns exactly twice (once at each end): else a crank reverses."""
     for i in range(2):
         tp = prof.turning[i]
         if tp.size != 2:
@@ -394,7 +285,11 @@ def check_path(
                 f"expected 2 (once at each end of its stroke): crank {i + 1} would have to turn "
                 f"back; the shallowest reversal is {depth * 1e3:.1f} mm")
 
-    # 4./5. strokes: touch every boundary, cross none
+
+def _stroke_problems(device: Device, path: PathLike, prof: Any, labels: Any,
+                     contact_tol: float, gaps: FloatArray, add: _Add) -> None:
+    """4./5. Strokes: touch every boundary (DeJong sec. 5.4.1), cross none; fills ``gaps``."""
+    cranks = (device.crank1, device.crank2)
     for i in range(2):
         lo, hi = cranks[i].stroke(device.rail_z)
         plo, phi = prof.extreme_d[i]
@@ -411,16 +306,11 @@ def check_path(
                     f"{-gap * 1e3:.1f} mm: slider {i + 1} only reaches {dval:.4f} m (at {where}), "
                     f"its stroke ends at {sval:.4f} m, so crank {i + 1} cannot pass its "
                     "singularity")
-    if any(c in ("reversal", "stroke_exceeded", "boundary_missed") for c in codes):
-        return ValidityReport(False, tuple(problems), tuple(codes), nan4,
-                              prof.extreme_u.reshape(4), math.nan, (), gaps, hr, hl, math.nan,
-                              None)
 
-    # 6. joint space: contacts apart, cranks monotonic
-    jp = inverse_path(device, path, n, direction=direction, contact_tol=contact_tol,
-                      profile=prof)
-    c3 = np.mod(jp.contact_theta3, TWO_PI)
-    sep, pair = _circular_gaps(c3)
+
+def _joint_problems(jp: JointPath, labels: Any, sep: float, pair: Any, min_separation: float,
+                    direction: int, add: _Add) -> None:
+    """6. Contacts apart in theta3 (sec. 5.4.2: one singularity at a time), cranks monotonic."""
     if sep < min_separation:
         i, j = pair
         add("simultaneous_contacts", f"the {labels[i]} and {labels[j]} contacts are only "
@@ -433,14 +323,3 @@ def check_path(
             k = int(np.argmin(step))
             add("not_monotonic", f"crank {i + 1} turns back by {math.degrees(-step[k]):.2f} deg "
                 f"at {_where(jp.u[k], jp.pedal[k])}; expected a monotonic crank")
-    return ValidityReport(
-        not problems, tuple(problems), tuple(codes), c3, jp.contact_u.copy(), float(sep), pair,
-        gaps, hr, hl, float(np.ptp(jp.phase)), jp,
-    )
-
-
-def pedal_at_contacts(device: Device, joint_path: JointPath) -> FloatArray:
-    """Pedal positions [m] at the four contacts, shape (4, 2)."""
-    d1 = device.crank1.slider_position(joint_path.contact_theta[:, 0], device.rail_z)
-    d2 = device.crank2.slider_position(joint_path.contact_theta[:, 1], device.rail_z)
-    return pedal_from_sliders(device, d1, d2)
