@@ -1,0 +1,165 @@
+// The path editor: draggable points over the device, drawn to scale (world units = the
+// design's length unit; x fore-aft, z up).
+
+import { circle, clear, el, line, polyline, text } from './draw.js';
+
+export class Editor {
+  constructor(svg, { onDrag, onSelect }) {
+    this.svg = svg;
+    this.layers = Object.fromEntries(['grid', 'device', 'path', 'contact', 'point']
+      .map((n) => [n, svg.querySelector(`#${n}-layer`)]));
+    this.points = [];
+    this.selected = 0;
+    this.bad = new Set();
+    this.onDrag = onDrag;
+    this.onSelect = onSelect || (() => {});
+    this.snap = false;
+    this.grid = 1;
+    this.unit = 'cm';
+    this.view = null;
+    this.drag = null;
+    svg.addEventListener('pointermove', (ev) => this.move(ev));
+    svg.addEventListener('pointerup', (ev) => this.release(ev));
+    svg.addEventListener('pointercancel', (ev) => this.release(ev));
+  }
+
+  world(ev) {
+    const p = this.svg.createSVGPoint();
+    p.x = ev.clientX; p.y = ev.clientY;
+    const q = p.matrixTransform(this.svg.getScreenCTM().inverse());
+    return [q.x, -q.y];
+  }
+
+  snapped(p) {
+    if (!this.snap) return p;
+    const g = this.grid;
+    return [Math.round(p[0] / g) * g, Math.round(p[1] / g) * g];
+  }
+
+  // bounds = [xmin, xmax, zmin, zmax] (world); the drawing keeps its scale while dragging.
+  setView(bounds) {
+    const [x0, x1, z0, z1] = bounds;
+    const pad = 0.06 * Math.max(x1 - x0, z1 - z0);
+    this.view = [x0 - pad, x1 + pad, z0 - pad, z1 + pad];
+    const [a, b, c, d] = this.view;
+    this.svg.setAttribute('viewBox', `${a} ${-d} ${b - a} ${d - c}`);
+    this.size = Math.max(b - a, d - c);
+    this.drawGrid();
+  }
+
+  drawGrid() {
+    const g = this.layers.grid;
+    clear(g);
+    if (!this.view) return;
+    const [a, b, c, d] = this.view;
+    const step = [1, 2, 5, 10, 20, 50, 100, 200, 500].find((s) => (b - a) / s < 30) || 1000;
+    for (let x = Math.ceil(a / step) * step; x <= b; x += step) {
+      line([x, c], [x, d], { class: x === 0 ? 'axis0' : 'gridline' }, g);
+    }
+    for (let z = Math.ceil(c / step) * step; z <= d; z += step) {
+      line([a, z], [b, z], { class: z === 0 ? 'axis0' : 'gridline' }, g);
+    }
+    text([a + step * 0.1, c + step * 0.2], `grid ${step} ${this.unit}`, this.size / 50,
+      { class: 'gridlabel' }, g);
+  }
+
+  setPoints(points) {
+    this.points = points.map((p) => [p[0], p[1]]);
+    this.selected = Math.min(this.selected, this.points.length - 1);
+    this.drawPath();
+  }
+
+  setBad(indices) { this.bad = new Set(indices); this.drawPath(); }
+
+  drawPath() {
+    const gp = this.layers.path;
+    const gq = this.layers.point;
+    clear(gp); clear(gq);
+    const n = this.points.length;
+    if (!n) return;
+    const r = (this.size || 100) / 230;
+    polyline(this.points, { class: 'path' }, gp, true);
+    for (let i = 0; i < n; i += 1) {  // the offending part: segments touching a bad point
+      if (this.bad.has(i) || this.bad.has((i + 1) % n)) {
+        line(this.points[i], this.points[(i + 1) % n], { class: 'bad-seg' }, gp);
+      }
+    }
+    this.points.forEach((p, i) => {
+      const c = circle(p, i === this.selected ? 1.5 * r : r, {
+        class: `pt${this.bad.has(i) ? ' bad' : ''}${i === this.selected ? ' sel' : ''}`,
+        'data-testid': 'path-point', 'data-index': i,
+      }, gq);
+      c.addEventListener('pointerdown', (ev) => this.grab(ev, i));
+    });
+  }
+
+  grab(ev, i) {
+    ev.preventDefault();
+    this.svg.setPointerCapture(ev.pointerId);
+    this.selected = i;
+    this.onSelect(i);
+    this.drag = { i, id: ev.pointerId };
+  }
+
+  move(ev) {
+    const w = this.world(ev);
+    document.getElementById('cursor').textContent = `x ${w[0].toFixed(1)}, z ${w[1].toFixed(1)} ${this.unit}`;
+    if (!this.drag) return;
+    const p = this.snapped(w);
+    this.points[this.drag.i] = p;
+    const c = this.layers.point.querySelector(`[data-index="${this.drag.i}"]`);
+    if (c) { c.setAttribute('cx', p[0]); c.setAttribute('cy', -p[1]); }
+    const poly = this.layers.path.querySelector('.path');
+    if (poly) poly.setAttribute('points', this.points.map((q) => `${q[0]},${-q[1]}`).join(' '));
+    this.onDrag(this.points, 'move');
+  }
+
+  release() {
+    if (!this.drag) return;
+    this.drag = null;
+    this.drawPath();
+    this.onDrag(this.points, 'end');
+  }
+
+  drawContacts(contacts) {
+    const g = this.layers.contact;
+    clear(g);
+    if (!contacts) return;
+    const r = (this.size || 100) / 150;
+    contacts.forEach((c, k) => {
+      if (!c.pedal || c.pedal[0] === null) return;
+      el('rect', { x: c.pedal[0] - r, y: -c.pedal[1] - r, width: 2 * r, height: 2 * r,
+        class: `contact c${k}` }, g).appendChild(document.createElementNS(g.namespaceURI, 'title'))
+        .textContent = `${c.name}: theta3 = ${c.theta3_deg.toFixed(1)} deg`;
+      text([c.pedal[0] + 1.3 * r, c.pedal[1] + 1.3 * r], `${k + 1}`, 2.4 * r, { class: 'clabel' }, g);
+    });
+  }
+
+  // One pose of the device (frames: arrays per joint; k: index).
+  drawDevice(motion, k) {
+    const g = this.layers.device;
+    clear(g);
+    if (!motion || !motion.frames) return;
+    const f = motion.frames;
+    const r = (this.size || 100) / 160;
+    const rz = motion.rail_z;
+    const xs = [...f.S1.map((p) => p[0]), ...f.S2.map((p) => p[0]), f.O1[0], f.O2[0]];
+    line([Math.min(...xs) - 5 * r, rz], [Math.max(...xs) + 5 * r, rz], { class: 'rail' }, g);
+    const P = (name) => f[name][k];
+    for (const i of [1, 2]) {
+      const O = f[`O${i}`]; const B = P(`B${i}`); const S = P(`S${i}`);
+      const cls = `crank${i}`;
+      line(O, B, { class: `${cls} link` }, g);
+      line(B, S, { class: `${cls} rod` }, g);
+      el('rect', { x: S[0] - 3 * r, y: -S[1] - 1.6 * r, width: 6 * r, height: 3.2 * r,
+        class: `${cls} slider` }, g);
+      circle(O, r, { class: 'joint' }, g);
+      circle(B, r, { class: 'joint' }, g);
+    }
+    const apex = P('apex');
+    line(P('S1'), apex, { class: 'aframe' }, g);
+    line(P('S2'), apex, { class: 'aframe' }, g);
+    circle(apex, r, { class: 'joint' }, g);
+    circle(P('pedal'), 1.8 * r, { class: 'pedal' }, g);
+  }
+}
