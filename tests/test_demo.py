@@ -416,3 +416,99 @@ def test_demo_page_renders_in_chromium(demo: Any, page: str, tmp_path: Path) -> 
         pytest.skip(msg)
     n = len(_images(page))
     assert _image_counts(exe, page, tmp_path, "demo.html") == (n, 0)
+
+
+# --------------------------------------------------------------------------- both legs, energy
+
+
+def test_both_legs_table_is_the_mode_comparison_of_the_design(demo: Any, page: str) -> None:
+    """The "both legs" numbers are compare_modes on designs/hemiparetic.toml (issue 14)."""
+    from dataclasses import replace
+
+    from pedalpath import jobs
+    from pedalpath.demo._legs_energy import LEG_COLUMNS
+    from pedalpath.robot.twoleg_compare import compare_modes
+
+    d = jobs.load_design(Path(demo.out_dir) / "designs" / "hemiparetic.toml", "robot_simulate")
+    cmp = compare_modes(replace(d, legs=None), d.legs)
+    rows = cmp.rows()
+    got = demo.results["both_legs"]
+    assert got["weak_leg"] == cmp.weak == "right"  # strength 0.4 (examples/hemiparetic.toml)
+    assert [(r["mode"], r["leg"]) for r in got["rows"]] == [(r["mode"], r["leg"]) for r in rows]
+    table = _table(demo, "legs_modes")["rows"]
+    for r, t in zip(rows, table, strict=True):
+        assert t[:2] == [r["mode"], r["leg"]]
+        assert t[2:] == pytest.approx([r[k] * f for k, _, f in LEG_COLUMNS], rel=1e-9)
+    by = {(r["mode"], r["leg"]): r for r in rows}
+    # one shaft: both legs of the dependent machine turn at one cadence
+    assert by[("dependent", "left")]["cadence_rpm"] == pytest.approx(
+        by[("dependent", "right")]["cadence_rpm"], rel=1e-9)
+    # the weak leg alone on its robot is slower than the strong one alone on its robot
+    assert by[("independent", "right")]["cadence_rpm"] < by[("independent", "left")][
+        "cadence_rpm"]
+    assert html.escape(cmp.conclusion) in page
+    assert f"{by[('dependent', 'right')]['cadence_rpm']:.1f} rpm on the dependent" in page
+    for stem in ("legs_mode_speeds", "legs_paths", "legs_powers"):
+        assert (Path(demo.out_dir) / "figures" / f"{stem}.png").is_file()
+
+
+def test_energy_section_answers_dejong_with_the_sweep(demo: Any, page: str) -> None:
+    """The "energy" numbers are run_workout's on designs/dejong_energy.toml (issue 15)."""
+    from pedalpath import jobs
+    from pedalpath.robot.workout_energy import run_workout
+
+    d = jobs.load_design(Path(demo.out_dir) / "designs" / "dejong_energy.toml",
+                         "robot_simulate")
+    e = run_workout(d, d.workout, d.electrical).to_dict()["energy"]
+    got = demo.results["energy"]
+    sw = got["passivity_sweep"]
+    assert [r["efficiency"] for r in sw["regenerative"]] == [0.6, 0.7, 0.8, 0.85, 0.9, 0.95,
+                                                             0.98]
+    assert sw["threshold_efficiency"] == pytest.approx(
+        e["passivity_sweep"]["threshold_efficiency"], rel=1e-12)
+    assert got["self_powered"] == e["self_powered"]
+    assert abs(got["balance_relative"]) < 1e-6  # the books close (issue 15)
+    rows = _table(demo, "energy_sweep")["rows"]
+    for row, reg, pas in zip(rows, sw["regenerative"], sw["passive"], strict=True):
+        assert row == [reg["efficiency"], "yes" if reg["self_powered"] else "no",
+                       reg["wall_power_w"], reg["mean_surplus_w"], reg["min_capacitance_f"],
+                       "yes" if pas["self_powered"] else "no", pas["wall_power_w"]]
+    # better drives never need more from the wall; regenerating never needs more than braking
+    wall = [r["wall_power_w"] for r in sw["regenerative"]]
+    assert all(b <= a + 1e-9 for a, b in zip(wall[:-1], wall[1:], strict=True))
+    assert all(r["wall_power_w"] <= p["wall_power_w"] + 1e-9
+               for r, p in zip(sw["regenerative"], sw["passive"], strict=True))
+    assert html.escape(sw["answer"]) in page
+    thr = sw["threshold_efficiency"]
+    assert demo.results["summary"]["energy"] == f"self-powered down to efficiency {thr:.3f}"
+    assert _cell(demo, "energy_books", "self-powered") == ("yes" if got["self_powered"]
+                                                           else "no")
+
+
+def test_comparing_sentences_follow_the_numbers() -> None:
+    from pedalpath.demo._legs_energy import legs_sentence, sweep_sentence
+
+    def row(mode: str, leg: str, rpm: float, work: float, watts: float) -> dict[str, Any]:
+        return {"mode": mode, "leg": leg, "cadence_rpm": rpm, "work_per_cycle_j": work,
+                "user_power_w": watts}
+
+    rows = [row("dependent", "right", 60.0, 65.0, 65.0), row("dependent", "left", 60.0, 200, 200),
+            row("independent", "right", 27.0, 65.0, 29.0),
+            row("independent", "left", 88.0, 200, 290)]
+    s = legs_sentence(rows, "right")
+    assert "60.0 rpm on the dependent" in s and "27.0 rpm on its own" in s
+    assert "(the same)" in s and "more on the shaft, where it cycles faster" in s
+    rows[2] = row("independent", "right", 70.0, 80.0, 93.0)
+    s = legs_sentence(rows, "right")
+    assert "(-15 J)" in s and "less on the shaft, where it cycles slower" in s
+
+    def pt(eta: float, ok: bool, wall: float) -> dict[str, Any]:
+        return {"efficiency": eta, "self_powered": ok, "wall_power_w": wall}
+
+    sw = {"regenerative": [pt(0.6, False, 220.0), pt(0.9, True, 0.0)],
+          "passive": [pt(0.6, False, 330.0), pt(0.9, False, 40.0)]}
+    s = sweep_sentence(sw)
+    assert "self-powered at 0.9;" in s and "at 0.6 the wall supplies 220 W" in s
+    assert "passive brake needs 40 W" in s
+    sw["passive"][-1] = pt(0.9, True, 0.0)
+    assert "A passive brake is self-powered at 0.9" in sweep_sentence(sw)

@@ -23,8 +23,12 @@ def test_length_units_convert_to_metres() -> None:
 def test_unknown_key_is_named_with_the_allowed_ones() -> None:
     t = Table({"radius": 1.0, "radus": 2.0}, "device.crank1")
     assert t.get_float("radius") == 1.0
-    with pytest.raises(DesignError, match=r"device\.crank1\.radus: unknown key; expected one of: "
-                                          r"radius"):
+    with pytest.raises(DesignError, match=r"device\.crank1\.radus: unknown key \(did you mean "
+                                          r"`radius`\?\); expected one of: radius$"):
+        t.finish()
+    t = Table({"zzz": 1.0}, "t")
+    t.expect("axes", "center")  # a shape's optional keys, absent here, are listed too
+    with pytest.raises(DesignError, match=r"^t\.zzz: unknown key; expected one of: axes, center$"):
         t.finish()
 
 

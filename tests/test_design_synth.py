@@ -13,7 +13,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pedalpath.design.synth import (
-    DEFAULT_S_MAX_M2,
     build_settings,
     load_synth_design,
     parse_synth_design,
@@ -161,20 +160,59 @@ def test_vilas_example2_table1_settings_and_records() -> None:
 
 def test_defaults_documented_in_the_module() -> None:
     d = parse_synth_design(_minimal())
-    # box: joint bounding box x [-14, 14], y [-4, 6] cm -> centre (0, 1) +- 1.5 * 28 cm
-    assert d.stage1.x_range == pytest.approx((-0.42, 0.42))
-    assert d.stage1.y_range == pytest.approx((0.01 - 0.42, 0.01 + 0.42))
-    assert d.stage1.cells == (20, 20)
-    assert d.stage1.s_max == pytest.approx(DEFAULT_S_MAX_M2)
+    # absent keys are left to the library (fourbar.settings.SynthesisSettings.resolve)
+    assert d.stage1.x_range is None and d.stage1.y_range is None and d.stage1.box is None
+    assert d.stage1.cells == (20, 20) and d.stage1.s_max is None
     assert d.stage1.l5_max is None and d.stage1.l2_max is None
-    diag = float(np.hypot(28.0, 10.0)) * CM
-    assert d.stage2.l3_range == pytest.approx((0.25 * diag, 2.0 * diag), rel=1e-6)
+    assert d.stage2.l3_range is None and d.stage2.size_max is None
+    assert (d.stage2.l1_max, d.stage2.l4_max, d.stage2.d_box) == (None, None, None)
     assert (d.stage2.l3_cells, d.stage2.beta_cells) == (8, 4)
-    assert (d.stage3.refine, d.stage3.objective, d.stage3.seed) == (True, "lsq", 0)
+    assert (d.stage3.refine, d.stage3.objective) == (True, "lsq")
     assert (d.resample, d.select_by, d.crank_direction, d.stage1.dyad) == (
         50, "E_total", "either", "both")
     assert all(p.points.shape == (50, 2) for p in d.paths)
     assert d.paper == ()
+    # what the library derives: joint bounding box x [-14, 14], y [-4, 6] cm, L = 28 cm ->
+    # centre (0, 1) +- 3.5 L in 40 x 40 cells, S_max = 2e-6 L^2, l3 in 0.25..4 d, size 4 d
+    rs = build_settings(d).resolve([p.given for p in d.paths])
+    L, diag = 0.28, float(np.hypot(28.0, 10.0)) * CM
+    assert rs.box == pytest.approx((-3.5 * L, 3.5 * L, 0.01 - 3.5 * L, 0.01 + 3.5 * L))
+    assert rs.cells == (40, 40) and rs.s_max == pytest.approx(2e-6 * L * L)
+    assert rs.l3_range == pytest.approx((0.25 * diag, 4.0 * diag), rel=1e-6)
+    assert rs.size_max == pytest.approx(4.0 * diag, rel=1e-6)
+
+
+def test_practical_bounds_are_read_in_the_file_unit_and_passed_on() -> None:
+    doc = _minimal()
+    doc["length_unit"] = "mm"
+    doc["stage2"] = {"l1_max": 900.0, "l4_max": 400, "size_max": 1200.0,
+                     "d_box": [[-500.0, 500.0], [-800.0, 0.0]]}
+    bs = build_settings(parse_synth_design(doc))
+    assert (bs.l1_max, bs.l4_max, bs.size_max) == pytest.approx((0.9, 0.4, 1.2))
+    assert bs.d_box == pytest.approx((-0.5, 0.5, -0.8, 0.0))
+    doc["stage2"] = {"size_max": float("inf")}
+    assert build_settings(parse_synth_design(doc)).size_max == float("inf")
+
+
+@pytest.mark.parametrize(("stage2", "match"), [
+    ({"l1_max": 0.0}, r"^stage2\.l1_max: 0 .*expected"),
+    ({"l4_max": "big"}, r"^stage2\.l4_max: 'big' is a string; expected a number"),
+    ({"size_max": -1.0}, r"^stage2\.size_max: -1"),
+    ({"d_box": [[1.0, -1.0], [0.0, 1.0]]}, r"^stage2\.d_box: .*expected \[\[x_min, x_max\]"),
+])
+def test_bad_practical_bounds_name_the_key(stage2: dict, match: str) -> None:
+    doc = _minimal()
+    doc["stage2"] = stage2
+    with pytest.raises(DesignError, match=match):
+        parse_synth_design(doc)
+
+
+def test_a_seed_is_refused_because_the_search_is_deterministic() -> None:
+    doc = _minimal()
+    doc["stage3"] = {"seed": 0}
+    with pytest.raises(DesignError, match=r"^stage3\.seed: unknown key; .*deterministic") as e:
+        parse_synth_design(doc)
+    assert e.value.field == "stage3.seed"
 
 
 @pytest.mark.parametrize(("unit", "factor"), [("m", 1.0), ("cm", 0.01), ("mm", 0.001)])
@@ -198,19 +236,24 @@ def test_every_length_converts_to_metres(unit: str, factor: float) -> None:
 @settings(max_examples=25, deadline=None)
 @given(dx=st.floats(-1e3, 1e3), dy=st.floats(-1e3, 1e3), k=st.floats(0.1, 10.0))
 def test_default_box_and_l3_range_follow_the_paths(dx: float, dy: float, k: float) -> None:
-    """Translating the paths translates the default box; scaling scales box and l3 range."""
-    base = parse_synth_design(_minimal())
+    """Translating the paths translates the default box; scaling scales box and l3 range
+    (the library's derivation from the paths the reader hands on)."""
+    def resolved(data: dict[str, Any]) -> Any:
+        d = parse_synth_design(data)
+        return build_settings(d).resolve([p.given for p in d.paths])
+
+    base = resolved(_minimal())
     data = _minimal()
     for p in data["paths"]:
         p["points"] = [[k * x + dx, k * y + dy] for x, y in p["points"]]
-    moved = parse_synth_design(data)
-    cx0, cy0 = np.mean(base.stage1.x_range), np.mean(base.stage1.y_range)
-    assert np.mean(moved.stage1.x_range) == pytest.approx(k * cx0 + dx * CM, abs=1e-9)
-    assert np.mean(moved.stage1.y_range) == pytest.approx(k * cy0 + dy * CM, abs=1e-9)
-    w0 = np.diff(base.stage1.x_range)[0]
-    assert np.diff(moved.stage1.x_range)[0] == pytest.approx(k * w0, rel=1e-9)
-    assert moved.stage2.l3_range == pytest.approx(tuple(k * v for v in base.stage2.l3_range),
-                                                  rel=1e-9)
+    moved = resolved(data)
+    bx, mx = np.asarray(base.box), np.asarray(moved.box)
+    cx0, cy0 = bx[:2].mean(), bx[2:].mean()
+    assert mx[:2].mean() == pytest.approx(k * cx0 + dx * CM, abs=1e-9)
+    assert mx[2:].mean() == pytest.approx(k * cy0 + dy * CM, abs=1e-9)
+    assert mx[1] - mx[0] == pytest.approx(k * (bx[1] - bx[0]), rel=1e-9)
+    assert moved.l3_range == pytest.approx(tuple(k * v for v in base.l3_range), rel=1e-9)
+    assert moved.size_max == pytest.approx(k * base.size_max, rel=1e-9)
 
 
 def test_shape_and_csv_paths_equal_the_points_they_stand_for(tmp_path: pathlib.Path) -> None:
@@ -302,8 +345,12 @@ def test_top_level_errors() -> None:
     del data["adjustment"]
     _error(data, r"^adjustment: missing")
     data = _minimal()
+    data["paths"] = []
+    _error(data, r"^paths: empty; expected at least one \[\[paths\]\] table")
+    data = _minimal()  # one path: ordinary path synthesis (issue 11), adjustment optional
     data["paths"] = data["paths"][:1]
-    _error(data, r"^paths: 1 path; expected at least 2")
+    del data["adjustment"]
+    assert len(parse_synth_design(data).paths) == 1
 
 
 def test_paths_of_different_point_counts_are_refused() -> None:

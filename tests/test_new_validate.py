@@ -178,8 +178,8 @@ BAD = {
     "neither": ('length_unit = "cm"\ntitle = "x"\n', "neither [[paths]] nor [path]"),
     "bad unit": ('length_unit = "inch"\n[path]\nshape = "ellipse"\naxes = [25.0, 11.0]\n'
                  'center = [0.0, 50.0]\n', "length_unit: 'inch'"),
-    "one path": ('length_unit = "cm"\nadjustment = "crank_length"\n[[paths]]\n'
-                 'shape = "d_stride"\na = 20.0\nb = 8.0\n', "expected at least 2"),
+    "no path": ('length_unit = "cm"\nadjustment = "crank_length"\npaths = []\n',
+                "expected at least one [[paths]] table"),
     "out of reach": ('length_unit = "cm"\n[path]\nshape = "ellipse"\ncenter = [0.0, 100.0]\n'
                      'axes = [25.0, 11.0]\n', "out of the pantograph's reach"),
     "bad sim key": ('length_unit = "cm"\n[path]\nshape = "ellipse"\ncenter = [0.0, 50.0]\n'

@@ -363,7 +363,7 @@ def test_robot_check_refuses_a_bad_out_before_running(
     def never(*a: object) -> None:
         raise AssertionError("ran the check before refusing --out")
 
-    monkeypatch.setattr(robot_check, "run_check", never)
+    monkeypatch.setattr(robot_check, "run_job", never)
     out = _bad_out(kind, tmp_path)
     line = _user_error(*_main(["robot", "check", str(ROBOT), "--out", out], capsys))
     assert line.startswith("pedalpath: error: --out: ")
@@ -438,7 +438,7 @@ def test_os_errors_become_one_line(monkeypatch: pytest.MonkeyPatch,
         def boom(*a: object, exc: BaseException = exc) -> None:
             raise exc
 
-        monkeypatch.setattr(robot_check, "load_robot_design", boom)
+        monkeypatch.setattr(robot_check, "load_design", boom)
         line = _user_error(*_main(["robot", "check", str(ROBOT)], capsys))
         assert line.startswith(text), line
 
@@ -452,7 +452,7 @@ def test_a_multi_line_message_is_printed_on_one_line(monkeypatch: pytest.MonkeyP
     def boom(*a: object) -> None:
         raise DesignError("path: first\nsecond; expected one line")
 
-    monkeypatch.setattr(robot_check, "load_robot_design", boom)
+    monkeypatch.setattr(robot_check, "load_design", boom)
     assert _user_error(*_main(["robot", "check", str(ROBOT)], capsys)) == (
         "pedalpath: error: path: first second; expected one line")
 

@@ -35,7 +35,10 @@ from pedalpath.exceptions import DesignError
 from pedalpath.paths import MAX_COORDINATE, MAX_CSV_BYTES, Path, path_from_csv
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-EXAMPLES = {p.name: p for p in sorted((ROOT / "examples").glob("*.toml"))}
+#: The shipped design files (``examples/sweep_*.toml`` are sweep specifications, read by
+#: ``pedalpath sweep``, not designs).
+EXAMPLES = {p.name: p for p in sorted((ROOT / "examples").glob("*.toml"))
+            if not p.name.startswith("sweep_")}
 ROBOT_EXAMPLE = EXAMPLES["dejong_default.toml"]
 #: A fault design (``robot faults``): the section 6 example plus a ``[safety]`` table.
 FAULTS = "dejong_section6+safety"
@@ -204,6 +207,9 @@ def _table_key(key: Key) -> Key:
 
 
 SIMULATION_TABLES = ("masses", "user", "controller", "simulation")
+#: Tables of the two-leg and workout jobs: ``robot check`` serves those designs (it validates
+#: the tables, pedalpath.jobs.strip_extra_tables); their own commands are fuzzed by their tests.
+EXTRA_TABLES = ("legs", "workout", "electrical")
 
 
 def _commands(name: str, f: pathlib.Path, *extra: str, runs: bool = False,
@@ -221,7 +227,8 @@ def _commands(name: str, f: pathlib.Path, *extra: str, runs: bool = False,
         return [] if runs else [["robot", "faults", str(f), *extra, *o]]
     cmds = [["validate", str(f), *extra]]
     if "path" in data:
-        if any(k in data for k in SIMULATION_TABLES):
+        if (any(k in data for k in SIMULATION_TABLES)
+                and not any(k in data for k in EXTRA_TABLES)):
             if "robot_simulate" in cli.ROBOT_COMMANDS:
                 cmds.append(["robot", "simulate", str(f), *extra, *o, "--cycles", "1"])
         elif "robot_check" in cli.ROBOT_COMMANDS:

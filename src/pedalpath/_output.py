@@ -135,6 +135,35 @@ def strict_json(v: Any) -> Any:
     return v
 
 
+class ExportStage(OutputDir):
+    """:class:`~pedalpath._output.OutputDir` that stages *inside* an existing target folder.
+
+    ``OutputDir`` stages in the target's parent, which for the current folder (``--export``
+    without ``--out``) is a folder the user may not be able to write to, or should not
+    find litter in.  When the target already exists the staging folder is a hidden
+    ``.pedalpath-*`` folder inside it (same file system, so the final renames stay atomic);
+    otherwise this is plain ``OutputDir``.
+    """
+
+    def __enter__(self) -> ExportStage:
+        if self.target.is_dir():
+            self._stage = Path(tempfile.mkdtemp(prefix=".pedalpath-", dir=self.target))
+            return self
+        super().__enter__()
+        return self
+
+    def commit(self) -> list[Path]:
+        """Give every staged file the mode a plain ``open`` would (``atomic_open``'s
+        ``mkstemp`` leaves 0600), then move them into the target."""
+        assert self._stage is not None
+        mask = os.umask(0)
+        os.umask(mask)
+        for p in self._stage.rglob("*"):
+            if p.is_file():
+                os.chmod(p, 0o666 & ~mask)
+        return super().commit()
+
+
 def dumps_json(doc: Any, indent: int | None = 2) -> str:
     """``doc`` as strict JSON text (every command's ``--json`` and every ``*.json`` file)."""
     return json.dumps(strict_json(doc), indent=indent, allow_nan=False)

@@ -47,6 +47,7 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+Pt = tuple[float, float]
 
 #: Layer colours: AutoCAD colour index and the matching SVG colour.
 _PALETTE: tuple[tuple[int, str], ...] = (
@@ -259,8 +260,6 @@ def fourbar_scene(
         the desired path if given, 5 joint circles (A, B, C, D, P) and 6 texts (the five
         joint labels and the layer name).
     """
-    from pedalpath.fourbar.kinematics import coupler_curve, positions
-
     fbs = _fourbars(mechanisms)
     m = len(fbs)
     if names is None:
@@ -275,17 +274,7 @@ def fourbar_scene(
         raise DesignError(f"n_curve: {n_curve!r}; expected an integer >= 8", field="n_curve")
     phis = _angles(phi, m, "phi")
     layer_names = _layer_names(names)
-
-    poses, curves = [], []
-    for i, fb in enumerate(fbs):
-        pos = positions(fb, np.array([phis[i]]))  # Vilas & Ghosal eqs. (26)-(29)
-        if not bool(pos.valid[0]):
-            raise DesignError(f"phi: the loop of mechanism {i} ({names[i]!r}) cannot close at "
-                              f"phi = {phis[i]:g} rad; expected a crank angle where it "
-                              "assembles", field="phi")
-        poses.append({"A": _pt(fb.A), "B": _pt(pos.B[0]), "C": _pt(pos.C[0]),
-                      "D": _pt(fb.D), "P": _pt(pos.P[0])})
-        curves.append(coupler_curve(fb, n=n_curve))  # Vilas & Ghosal eq. (29)
+    poses, curves = _fourbar_poses(fbs, phis, names, n_curve)
     targets = [None] * m if desired is None else [
         _as_points(d, 360, f"desired[{i}]") for i, d in enumerate(desired)]
 
@@ -314,6 +303,25 @@ def fourbar_scene(
         items.append(Text(str(names[i]), (cx, top + 2.0 * th), th))
         layers.append(Layer(layer_names[i], i % len(_PALETTE), items))
     return Scene(tuple(layers), title="four-bar (Vilas & Ghosal Fig. 1)")
+
+
+def _fourbar_poses(fbs: Sequence[Any], phis: Sequence[float], names: Sequence[str],
+                   n_curve: int) -> tuple[list[dict[str, Pt]], list[FloatArray]]:
+    """Joint positions A, B, C, D, P [m] of each mechanism at its crank angle (Vilas & Ghosal
+    eqs. (26)-(29)) and its coupler curve (eq. (29))."""
+    from pedalpath.fourbar.kinematics import coupler_curve, positions
+
+    poses, curves = [], []
+    for i, fb in enumerate(fbs):
+        pos = positions(fb, np.array([phis[i]]))  # Vilas & Ghosal eqs. (26)-(29)
+        if not bool(pos.valid[0]):
+            raise DesignError(f"phi: the loop of mechanism {i} ({names[i]!r}) cannot close at "
+                              f"phi = {phis[i]:g} rad; expected a crank angle where it "
+                              "assembles", field="phi")
+        poses.append({"A": _pt(fb.A), "B": _pt(pos.B[0]), "C": _pt(pos.C[0]),
+                      "D": _pt(fb.D), "P": _pt(pos.P[0])})
+        curves.append(coupler_curve(fb, n=n_curve))  # Vilas & Ghosal eq. (29)
+    return poses, curves
 
 
 def _check_positive(name: str, v: float) -> None:
@@ -366,43 +374,14 @@ def device_scene(
     DesignError
         If the A-frame cannot close at the pose.
     """
-    from pedalpath.robot.device import pedal_position
-
     t1, t2 = float(theta1), float(theta2)
     if not (math.isfinite(t1) and math.isfinite(t2)):
         raise DesignError(f"theta1, theta2: ({theta1!r}, {theta2!r}); expected finite angles "
                           "[rad]", field="theta1")
     rz = float(device.rail_z)
-    pg = device.pantograph
-    cranks = (device.crank1, device.crank2)
-    O = [_pt(c.pivot) for c in cranks]
-    th = (t1, t2)
-    B = [(O[i][0] + c.radius * math.cos(th[i]),  # crank pin, DeJong Fig. 5 (robot.device)
-          O[i][1] + c.radius * math.sin(th[i])) for i, c in enumerate(cranks)]
-    d = [float(c.slider_position(th[i], rz)) for i, c in enumerate(cranks)]  # slider closure
-    S = [(d[0], rz), (d[1], rz)]
-    ped = np.asarray(pedal_position(device, t1, t2), dtype=float)
-    if not np.all(np.isfinite(ped)):
-        raise DesignError(
-            f"theta1, theta2: the A-frame cannot close at ({t1:g}, {t2:g}) rad (slider "
-            f"separation {d[1] - d[0]:g} m; expected at most 2 * link_length = "
-            f"{2 * pg.link_length:g} m)", field="theta1")
-    pedal = _pt(ped)
-    h = (pedal[1] - rz) / pg.ratio  # A-frame apex height (robot.device Pantograph)
-    apex = (pedal[0], rz + h)
-
-    if pedal_path is None:
-        t3, t4 = 0.5 * (t1 + t2), 0.5 * (t1 - t2)  # DeJong eq. (1), integrated
-        s3 = t3 + 2 * np.pi * np.arange(n_path) / n_path
-        with np.errstate(invalid="ignore"):
-            loop = np.asarray(pedal_position(device, s3 + t4, s3 - t4), dtype=float)
-        path_pts = loop
-        path_label = f"constant phase {math.degrees(t1 - t2):.1f} deg"
-    else:
-        path_pts = _as_points(pedal_path, n_path, "pedal_path")
-        path_label = str(getattr(pedal_path, "name", "") or "pedal path")
-
-    strokes = [c.stroke(rz) for c in cranks]
+    O, B, S, apex, pedal = _device_pose(device, t1, t2)
+    path_pts, path_label = _device_path(device, t1, t2, pedal_path, n_path)
+    strokes = [c.stroke(rz) for c in (device.crank1, device.crank2)]
     finite_path = path_pts[np.all(np.isfinite(path_pts), axis=1)]
     allp = np.vstack([np.array(O + B + S + [apex, pedal]),
                       np.array([[s[0], rz] for s in strokes] + [[s[1], rz] for s in strokes]),
@@ -429,7 +408,7 @@ def device_scene(
                              Text(f"S{i + 1}", (S[i][0], rz - 1.6 * jr - 1.2 * tx), tx)]
         layers.append(Layer(f"crank{i + 1}", 1 + i, items))  # red, green
     panto: list[Item] = [Line(S[0], apex), Line(S[1], apex), Circle(apex, jr)]
-    if abs(pg.ratio - 1.0) > 1e-12:
+    if abs(device.pantograph.ratio - 1.0) > 1e-12:
         panto.append(Line(apex, pedal, dashed=True))
     layers.append(Layer("pantograph", 0, panto))  # blue
     layers.append(Layer("pedal", 3, [Circle(pedal, 1.5 * jr),
@@ -440,4 +419,47 @@ def device_scene(
         path_items.append(Text(path_label, (float(top[0]), float(top[1]) + 1.5 * tx), tx))
     layers.append(Layer("path", 4, path_items))
     return Scene(tuple(layers), title="cyclic robot (DeJong et al. 2011, Fig. 5)")
+
+
+
+def _device_pose(device: Any, t1: float, t2: float
+                 ) -> tuple[list[Pt], list[Pt], list[Pt], Pt, Pt]:
+    """Pivots O_i, crank pins B_i, slider pins S_i, A-frame apex and pedal [m] at the pose
+    (DeJong et al. 2011 Fig. 5; geometry of :mod:`pedalpath.robot.device`)."""
+    from pedalpath.robot.device import pedal_position
+
+    rz = float(device.rail_z)
+    pg = device.pantograph
+    cranks = (device.crank1, device.crank2)
+    O = [_pt(c.pivot) for c in cranks]
+    th = (t1, t2)
+    B = [(O[i][0] + c.radius * math.cos(th[i]),  # crank pin, DeJong Fig. 5 (robot.device)
+          O[i][1] + c.radius * math.sin(th[i])) for i, c in enumerate(cranks)]
+    d = [float(c.slider_position(th[i], rz)) for i, c in enumerate(cranks)]  # slider closure
+    S = [(d[0], rz), (d[1], rz)]
+    ped = np.asarray(pedal_position(device, t1, t2), dtype=float)
+    if not np.all(np.isfinite(ped)):
+        raise DesignError(
+            f"theta1, theta2: the A-frame cannot close at ({t1:g}, {t2:g}) rad (slider "
+            f"separation {d[1] - d[0]:g} m; expected at most 2 * link_length = "
+            f"{2 * pg.link_length:g} m)", field="theta1")
+    pedal = _pt(ped)
+    h = (pedal[1] - rz) / pg.ratio  # A-frame apex height (robot.device Pantograph)
+    return O, B, S, (pedal[0], rz + h), pedal
+
+
+def _device_path(device: Any, t1: float, t2: float, pedal_path: Any, n_path: int
+                 ) -> tuple[FloatArray, str]:
+    """The pedal path to draw [m] and its label: the given one, or the constant-phase loop
+    through the pose (DeJong eq. (1) integrated, sec. 5.2)."""
+    from pedalpath.robot.device import pedal_position
+
+    if pedal_path is None:
+        t3, t4 = 0.5 * (t1 + t2), 0.5 * (t1 - t2)  # DeJong eq. (1), integrated
+        s3 = t3 + 2 * np.pi * np.arange(n_path) / n_path
+        with np.errstate(invalid="ignore"):
+            loop = np.asarray(pedal_position(device, s3 + t4, s3 - t4), dtype=float)
+        return loop, f"constant phase {math.degrees(t1 - t2):.1f} deg"
+    return (_as_points(pedal_path, n_path, "pedal_path"),
+            str(getattr(pedal_path, "name", "") or "pedal path"))
 

@@ -40,6 +40,9 @@ def animate_cycle(result: SimulationResult, device: Device, path: PathLike | Non
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
+    from pedalpath.plots import per_metre, unit
+
+    k_m = per_metre()  # figure units per metre (pedalpath.plots.length_unit)
     sl = result.window(1)
     idx = np.linspace(sl.start, sl.stop - 1, frames).astype(int)
     p = dyn.pack_device(device)
@@ -48,15 +51,15 @@ def animate_cycle(result: SimulationResult, device: Device, path: PathLike | Non
     allpts = np.concatenate([v for v in J.values()])
     lo, hi = np.nanmin(allpts, axis=0) - 0.1, np.nanmax(allpts, axis=0) + 0.1
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.set_xlim(100 * lo[0], 100 * hi[0])
-    ax.set_ylim(100 * lo[1], 100 * hi[1])
+    ax.set_xlim(k_m * lo[0], k_m * hi[0])
+    ax.set_ylim(k_m * lo[1], k_m * hi[1])
     ax.set_aspect("equal")
-    ax.set_xlabel("x [cm] (user faces -x)")
-    ax.set_ylabel("z [cm]")
+    ax.set_xlabel(f"x [{unit()}] (user faces -x)")
+    ax.set_ylabel(f"z [{unit()}]")
     if path is not None:
         pts = np.asarray(path.evaluate(np.linspace(0, 1, 300)))
-        ax.plot(100 * pts[:, 0], 100 * pts[:, 1], color="0.6", lw=1)
-    ax.axhline(100 * device.rail_z, color="0.8", lw=3, zorder=0)
+        ax.plot(k_m * pts[:, 0], k_m * pts[:, 1], color="0.6", lw=1)
+    ax.axhline(k_m * device.rail_z, color="0.8", lw=3, zorder=0)
     (c1,) = ax.plot([], [], "-o", color="tab:blue", lw=2, ms=3)
     (c2,) = ax.plot([], [], "-o", color="tab:orange", lw=2, ms=3)
     (fr,) = ax.plot([], [], "-o", color="k", lw=2, ms=3)
@@ -67,12 +70,12 @@ def animate_cycle(result: SimulationResult, device: Device, path: PathLike | Non
     fmax = max(float(np.max(np.linalg.norm(F, axis=1))), 1e-9)
 
     def draw(i: int) -> list[Any]:
-        P = {k: 100 * v[i] for k, v in J.items()}
+        P = {k: k_m * v[i] for k, v in J.items()}
         c1.set_data([P["O1"][0], P["B1"][0], P["S1"][0]], [P["O1"][1], P["B1"][1], P["S1"][1]])
         c2.set_data([P["O2"][0], P["B2"][0], P["S2"][0]], [P["O2"][1], P["B2"][1], P["S2"][1]])
         fr.set_data([P["S1"][0], P["A"][0], P["S2"][0]], [P["S1"][1], P["A"][1], P["S2"][1]])
         ped.set_data([P["P"][0]], [P["P"][1]])
-        tr = 100 * J["P"][: i + 1]
+        tr = k_m * J["P"][: i + 1]
         trail.set_data(tr[:, 0], tr[:, 1])
         for a in arrow:
             a.remove()

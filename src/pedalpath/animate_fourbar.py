@@ -20,6 +20,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path as FsPath
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -146,16 +147,34 @@ def animate_fourbar(mechanisms: Sequence[FourBar], filename: str | os.PathLike[s
     pathlib.Path
         The file written.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from PIL import Image
-
     if not fps > 0:
         raise DesignError(f"fps: {fps!r}; expected a frame rate > 0", field="fps")
     fr = fourbar_frames(mechanisms, frames_per_stride, transition_frames)
     names = list(names) if names is not None else [f"path {i + 1}"
                                                    for i in range(len(mechanisms))]
     curves = [coupler_curve(fb, n=360) / scale for fb in mechanisms]
+    fig, canvas, ax = _axes(fr, curves, desired, scale, unit, dpi)
+    colors = [f"C{i % 10}" for i in range(len(mechanisms))]
+    for i, c in enumerate(curves):
+        ax.plot(*np.vstack([c, c[:1]]).T, "-", color=colors[i], lw=0.8, alpha=0.5,
+                label=names[i])
+        if desired is not None:
+            ax.plot(*(np.asarray(desired[i], dtype=float) / scale).T, "o", color=colors[i],
+                    ms=3, mfc="none")
+    images = _frames(fr, fig, canvas, ax, colors, names, scale)
+    target = FsPath(filename)
+    with atomic_open(target, "wb") as fh:
+        images[0].save(fh, format="GIF", save_all=True, append_images=images[1:],
+                       duration=int(round(1000.0 / fps)), loop=0)
+    return target
+
+
+def _axes(fr: Any, curves: list[Any], desired: Sequence[ArrayLike] | None, scale: float,
+          unit: str, dpi: int) -> tuple[Any, Any, Any]:
+    """The figure, its Agg canvas and the axes, limits set to everything drawn."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(6.4, 5.2), dpi=dpi)
     canvas = FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
@@ -172,13 +191,15 @@ def animate_fourbar(mechanisms: Sequence[FourBar], filename: str | os.PathLike[s
     ax.set_xlabel(f"x [{unit}]")
     ax.set_ylabel(f"y [{unit}]")
     ax.grid(True, alpha=0.3)
-    colors = [f"C{i % 10}" for i in range(len(mechanisms))]
-    for i, c in enumerate(curves):
-        ax.plot(*np.vstack([c, c[:1]]).T, "-", color=colors[i], lw=0.8, alpha=0.5,
-                label=names[i])
-        if desired is not None:
-            ax.plot(*(np.asarray(desired[i], dtype=float) / scale).T, "o", color=colors[i],
-                    ms=3, mfc="none")
+    return fig, canvas, ax
+
+
+def _frames(fr: Any, fig: Any, canvas: Any, ax: Any, colors: list[str], names: list[str],
+            scale: float) -> list[Any]:
+    """One quantized image per frame: the static background drawn once, then only the
+    moving links, coupler triangle, pivots, trace and point."""
+    from PIL import Image
+
     (links,) = ax.plot([], [], "-o", color="k", lw=2.0, ms=4)
     (tri,) = ax.plot([], [], "-", color="k", lw=1.0)
     (pivots,) = ax.plot([], [], "^", color="k", ms=9, mfc="w", ls="none")
@@ -218,8 +239,4 @@ def animate_fourbar(mechanisms: Sequence[FourBar], filename: str | os.PathLike[s
         buf = np.asarray(canvas.buffer_rgba())
         images.append(Image.fromarray(buf[..., :3].copy()).quantize(
             colors=64, method=Image.Quantize.FASTOCTREE))
-    target = FsPath(filename)
-    with atomic_open(target, "wb") as fh:
-        images[0].save(fh, format="GIF", save_all=True, append_images=images[1:],
-                       duration=int(round(1000.0 / fps)), loop=0)
-    return target
+    return images

@@ -28,3 +28,11 @@ class DesignError(ValueError):
 class SimulationError(RuntimeError):
     """A simulation stopped because its state became meaningless (NaN, blow-up,
     the linkage cannot close); the message carries the diagnosis."""
+
+
+class Cancelled(RuntimeError):
+    """A job was cancelled: its ``cancel()`` predicate returned true at a stage boundary.
+
+    Raised by the job layer (:func:`pedalpath.jobs.check_cancel`, re-exported as
+    ``pedalpath.jobs.Cancelled``) and by any core loop that polls a ``cancel`` predicate
+    (which imports it from here, never from the job layer)."""

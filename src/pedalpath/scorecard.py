@@ -52,7 +52,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.device import Device
-from pedalpath.robot.kinematics import JointPath, jacobian_pedal_theta34, pedal_from_cranks
+from pedalpath.robot.kinematics import JointPath
+from pedalpath.scorecard_measures import (
+    ForceCapacity,
+    Workspace,
+    flywheel_energy,
+    normal_force_capacity,
+    path_normals,
+    reachable_workspace,
+)
 from pedalpath.units import RPM
 
 __all__ = [
@@ -86,167 +94,6 @@ PAPER_SECTION_3: dict[str, float] = {
 }
 
 
-# --------------------------------------------------------------------------- measures
-
-
-def flywheel_energy(inertia: ArrayLike, speed: ArrayLike) -> FloatArray:
-    """Kinetic energy ``1/2 I w^2`` [J] of a flywheel (DeJong sec. 3.7).
-
-    Parameters
-    ----------
-    inertia : array_like
-        Flywheel inertia [kg m^2].
-    speed : array_like
-        Its speed [rad/s].
-    """
-    i = np.asarray(inertia, dtype=float)
-    w = np.asarray(speed, dtype=float)
-    return np.asarray(0.5 * i * w * w)  # DeJong 2011, sec. 3.7: stored energy 1/2 I w^2
-
-
-def path_normals(points: ArrayLike) -> FloatArray:
-    """Unit normals [-], shape (n, 2), of a closed polyline by central differences.
-
-    The normal is the tangent turned by +90 deg (to the left of the direction of travel).
-    """
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 3:
-        raise DesignError(f"points: shape {p.shape}; expected (n >= 3, 2)", field="points")
-    t = np.roll(p, -1, axis=0) - np.roll(p, 1, axis=0)
-    norm = np.hypot(t[:, 0], t[:, 1])
-    if np.any(norm <= 0):
-        raise DesignError("points: repeated neighbours; expected distinct consecutive points",
-                          field="points")
-    return np.column_stack([-t[:, 1], t[:, 0]]) / norm[:, None]
-
-
-@dataclass(frozen=True)
-class ForceCapacity:
-    """The pedal force normal to the path that actuator 4 can resist (DeJong sec. 3.4).
-
-    Attributes
-    ----------
-    torque_rating : float
-        The phase actuator's rated torque ``tau4_max`` [N m].
-    lever : ndarray (n,)
-        ``|dx/dtheta4 . n|`` [m/rad]: pedal motion normal to the path per radian of theta4.
-    force : ndarray (n,)
-        ``tau4_max / lever`` [N] at each sample of the joint path.
-    q_tangential : ndarray (n,)
-        ``(J^T n) . s / |s|`` [m/rad] with ``s = (1, dtheta4/dtheta3)``: the virtual-work
-        residual of a unit normal force along the path (zero up to discretisation).
-    minimum : float
-        Smallest ``force`` on the path [N].
-    index : int
-        Sample where it occurs.
-    pedal : ndarray (2,)
-        Pedal position there [m].
-    """
-
-    torque_rating: float
-    lever: FloatArray
-    force: FloatArray
-    q_tangential: FloatArray
-    minimum: float
-    index: int
-    pedal: FloatArray
-
-
-def normal_force_capacity(device: Device, joint_path: JointPath,
-                          torque_rating: float) -> ForceCapacity:
-    """Normal pedal force the phase actuator's rated torque can resist, along the path.
-
-    Parameters
-    ----------
-    device : Device
-    joint_path : JointPath
-        The path in the four spaces (``pedalpath.robot.workspace.check_path``).
-    torque_rating : float
-        Rated torque of the actuator on 4 [N m] (> 0).
-
-    Returns
-    -------
-    ForceCapacity
-
-    Notes
-    -----
-    ``Q = J^T F`` (virtual work, with ``J = dx/dtheta34`` of DeJong eq. (1)); for
-    ``F = f n`` the torque on 4 is ``f (dx/dtheta4 . n)``, so
-    ``f_max = tau4_max / |dx/dtheta4 . n|``.
-    """
-    if not (math.isfinite(torque_rating) and torque_rating > 0):
-        raise DesignError(f"torque_rating: {torque_rating!r}; expected a finite torque > 0 "
-                          "[N m]", field="torque_rating")
-    t3 = np.asarray(joint_path.theta3, dtype=float)
-    t4 = np.asarray(joint_path.theta4, dtype=float)
-    J = jacobian_pedal_theta34(device, t3, t4)  # DeJong 2011, eq. (1): dx/d(theta3, theta4)
-    pedal = pedal_from_cranks(device, joint_path.theta1, joint_path.theta2)
-    n = path_normals(pedal)
-    jtn = np.einsum("nij,ni->nj", J, n)  # Q = J^T F for a unit normal force (virtual work)
-    lever = np.abs(jtn[:, 1])
-    with np.errstate(divide="ignore"):
-        force = torque_rating / lever  # DeJong sec. 3.4: f_max = tau4_max / |dx/dtheta4 . n|
-    # tangent of the path in theta34 space, s = (1, dtheta4/dtheta3), periodic differences
-    d3 = np.roll(t3, -1) - np.roll(t3, 1)
-    d3 = np.where(np.abs(d3) > math.pi, d3 - np.sign(d3) * 2 * math.pi, d3)
-    d4 = np.roll(t4, -1) - np.roll(t4, 1)
-    s = np.column_stack([d3, d4])
-    s /= np.hypot(s[:, 0], s[:, 1])[:, None]
-    qt = np.einsum("ni,ni->n", jtn, s)
-    k = int(np.argmin(force))
-    return ForceCapacity(float(torque_rating), lever, force, qt, float(force[k]), k,
-                         pedal[k].copy())
-
-
-@dataclass(frozen=True)
-class Workspace:
-    """Bounding box of the pedal's reachable workspace (DeJong sec. 3.3).
-
-    Attributes
-    ----------
-    x_range, z_range : (float, float)
-        Fore-aft and vertical extent of every pedal position the linkage can assemble
-        over the whole (theta1, theta2) torus [m].
-    """
-
-    x_range: tuple[float, float]
-    z_range: tuple[float, float]
-
-    @property
-    def fore_aft(self) -> float:
-        """Fore-aft extent [m]."""
-        return self.x_range[1] - self.x_range[0]
-
-    @property
-    def vertical(self) -> float:
-        """Vertical extent [m]."""
-        return self.z_range[1] - self.z_range[0]
-
-
-def reachable_workspace(device: Device, m: int = 256) -> Workspace:
-    """The pedal's reachable workspace: every assembling (theta1, theta2) on an m x m grid.
-
-    Parameters
-    ----------
-    device : Device
-    m : int
-        Grid points per crank turn (>= 8).
-    """
-    if not isinstance(m, int | np.integer) or m < 8:
-        raise DesignError(f"m: {m!r}; expected an integer >= 8", field="m")
-    t = 2.0 * math.pi * np.arange(m) / m
-    t1, t2 = np.meshgrid(t, t, indexing="ij")
-    p = pedal_from_cranks(device, t1.ravel(), t2.ravel())
-    d1 = device.crank1.slider_position(t1.ravel(), device.rail_z)
-    d2 = device.crank2.slider_position(t2.ravel(), device.rail_z)
-    smin, smax = device.pantograph.separation_limits()
-    ok = np.isfinite(p).all(axis=1) & (d2 - d1 >= smin) & (d2 - d1 <= smax)
-    if not np.any(ok):
-        raise DesignError("device: the linkage assembles nowhere on the crank torus; "
-                          "expected a device that can close", field="device")
-    q = p[ok]
-    return Workspace((float(q[:, 0].min()), float(q[:, 0].max())),
-                     (float(q[:, 1].min()), float(q[:, 1].max())))
 
 
 # --------------------------------------------------------------------------- scorecard
@@ -405,12 +252,7 @@ def score_device(*, device: Device, joint_path: JointPath, path_points: ArrayLik
         A second rating [N m] and its source (the safety supervisor's); scored in an
         extra row ``"user_force_alt"``.
     """
-    if not (math.isfinite(body_weight) and body_weight > 0):
-        raise DesignError(f"body_weight: {body_weight!r}; expected a weight > 0 [N]",
-                          field="body_weight")
-    if not (math.isfinite(cadence) and cadence > 0):
-        raise DesignError(f"cadence: {cadence!r}; expected a speed > 0 [rad/s]",
-                          field="cadence")
+    _check_user(body_weight, cadence)
     P = PAPER_SECTION_3
     pts = np.asarray(path_points, dtype=float)
     ws = reachable_workspace(device, 512)
@@ -422,8 +264,33 @@ def score_device(*, device: Device, joint_path: JointPath, path_points: ArrayLik
                                        P["commercial_cadence_rpm"] * RPM))
     wall_4 = max(0.0, net_energy_4) / period
     wall_ideal = max(0.0, net_energy_3 + net_energy_4) / period
+    rows = [*_motion_rows(max_path_error, ws, pts),
+            _force_row("user_force", fc, body_weight, torque_rating_source),
+            _power_row(device, user_power),
+            *_energy_rows(net_energy_3, net_energy_4, p3_always_absorbing, i3, cadence, stored,
+                          commercial, wall_4, wall_ideal)]
+    alt = None
+    if alt_torque_rating is not None:
+        alt = normal_force_capacity(device, joint_path, alt_torque_rating[1])
+        rows.insert(4, _force_row("user_force_alt", alt, body_weight, alt_torque_rating[0]))
+    rows.append(_safety_row(safety))
+    return Scorecard(tuple(rows), ws, fc, float(body_weight), stored, wall_4, wall_ideal, alt)
+
+
+def _check_user(body_weight: float, cadence: float) -> None:
+    if not (math.isfinite(body_weight) and body_weight > 0):
+        raise DesignError(f"body_weight: {body_weight!r}; expected a weight > 0 [N]",
+                          field="body_weight")
+    if not (math.isfinite(cadence) and cadence > 0):
+        raise DesignError(f"cadence: {cadence!r}; expected a speed > 0 [rad/s]",
+                          field="cadence")
+
+
+def _motion_rows(max_path_error: float, ws: Workspace, pts: FloatArray) -> list[ScoreRow]:
+    """Sec. 3.1 programmability, 3.2 constraint quality (sec. 6.2), 3.3 the workspace."""
+    P = PAPER_SECTION_3
     px, pz = float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1]))
-    rows = [
+    return [
         ScoreRow("programmability", "Program.", "sec. 3.1", "High",
                  "any valid path (touching the four singularity boundaries) by reprogramming "
                  "the theta34 reference", None, "", "programmable reference", "not evaluated",
@@ -445,19 +312,34 @@ def score_device(*, device: Device, joint_path: JointPath, path_points: ArrayLik
                  "bounding box of every pedal position the linkage assembles over the "
                  "(theta1, theta2) torus (512 x 512 grid); the fore-aft reach is set by the "
                  "crank strokes, which are dimensioned for the path (sec. 5.4.1)"),
-        _force_row("user_force", fc, body_weight, torque_rating_source),
-        ScoreRow("user_power", "User Power", "sec. 3.5", "High",
-                 "250-650 W moderate user power", user_power, "W", f"{user_power:.0f} W",
-                 _verdict(P["user_power_min_w"] <= user_power <= P["user_power_max_w"]),
-                 f"mean simulated user power; the damper b = {device.differential.damping:g}"
-                 f" N m s absorbs 250 W at "
-                 f"{math.sqrt(250.0 / device.differential.damping) / RPM:.0f} rpm and 650 W "
-                 f"at {math.sqrt(650.0 / device.differential.damping) / RPM:.0f} rpm (b w^2 = P)"
-                 if device.differential.damping > 0 else "mean simulated user power"),
+    ]
+
+
+def _power_row(device: Device, user_power: float) -> ScoreRow:
+    """Sec. 3.5: the user's power against the 250-650 W range."""
+    P = PAPER_SECTION_3
+    b = device.differential.damping
+    return ScoreRow("user_power", "User Power", "sec. 3.5", "High",
+                    "250-650 W moderate user power", user_power, "W", f"{user_power:.0f} W",
+                    _verdict(P["user_power_min_w"] <= user_power <= P["user_power_max_w"]),
+                    f"mean simulated user power; the damper b = {b:g}"
+                    f" N m s absorbs 250 W at "
+                    f"{math.sqrt(250.0 / b) / RPM:.0f} rpm and 650 W "
+                    f"at {math.sqrt(650.0 / b) / RPM:.0f} rpm (b w^2 = P)"
+                    if b > 0 else "mean simulated user power")
+
+
+def _energy_rows(net_energy_3: float, net_energy_4: float, p3_always_absorbing: bool,
+                 i3: float, cadence: float, stored: float, commercial: float, wall_4: float,
+                 wall_ideal: float) -> list[ScoreRow]:
+    """Sec. 3.6 workout, 3.7 energy storage, 3.8 power use."""
+    P = PAPER_SECTION_3
+    net = net_energy_3 + net_energy_4
+    return [
         ScoreRow("workout", "User Workout", "sec. 3.6", "High",
-                 "net energy from the user into the device", -(net_energy_3 + net_energy_4),
-                 "J per cycle", f"{-(net_energy_3 + net_energy_4):.1f} J per cycle into the device",
-                 _verdict(net_energy_3 + net_energy_4 < 0),
+                 "net energy from the user into the device", -net,
+                 "J per cycle", f"{-net:.1f} J per cycle into the device",
+                 _verdict(net < 0),
                  "minus the net energy per cycle of the actuators at 3-4 (eq. (6))"),
         ScoreRow("stored_energy", "Energy Stor.", "sec. 3.7", "High",
                  f"flywheel energy comparable to a commercial elliptical: 10.6 kg m^2 at "
@@ -467,35 +349,33 @@ def score_device(*, device: Device, joint_path: JointPath, path_points: ArrayLik
                  f"1/2 I3 w^2 with I3 = {i3:g} kg m^2 at the simulated cadence"),
         ScoreRow("wall_power", "Power Use", "sec. 3.8", "Low",
                  "no power from the wall: net actuator energy per cycle <= 0",
-                 net_energy_3 + net_energy_4, "J per cycle",
-                 f"{net_energy_3 + net_energy_4:.1f} J per cycle at 3-4; actuator 4 alone "
+                 net, "J per cycle",
+                 f"{net:.1f} J per cycle at 3-4; actuator 4 alone "
                  f"{net_energy_4:+.1f} J ({wall_4:.0f} W)",
-                 _verdict(net_energy_3 + net_energy_4 <= 0),
+                 _verdict(net <= 0),
                  f"{wall_ideal:.0f} W from the wall with an ideal store of the damper's energy "
                  f"(sec. 6.3); {wall_4:.0f} W if actuator 4's net energy is drawn and the "
                  "damper's burnt"
                  + ("; P3 <= 0 throughout, so 3 is a passive damper" if p3_always_absorbing
                     else "; P3 > 0 somewhere: 3 needs an active actuator")),
     ]
-    alt = None
-    if alt_torque_rating is not None:
-        alt = normal_force_capacity(device, joint_path, alt_torque_rating[1])
-        rows.insert(4, _force_row("user_force_alt", alt, body_weight, alt_torque_rating[0]))
+
+
+def _safety_row(safety: SafetySummary | None) -> ScoreRow:
+    """Sec. 3.9: the supervisor's layers and the fault scenarios, when they were run."""
     if safety is None:
-        rows.append(ScoreRow("safety", "Safety", "sec. 3.9", "High",
-                             "several layers of safety checks", None, "", "not evaluated",
-                             "not evaluated", "the fault scenarios were not run"))
-    else:
-        n = len(safety.scenarios)
-        rows.append(ScoreRow("safety", "Safety", "sec. 3.9", "High",
-                             "several layers of safety checks", float(safety.passed),
-                             "scenarios passed",
-                             f"{len(safety.layers)} layers; {safety.passed}/{n} fault scenarios "
-                             "pass", _verdict(n > 0 and safety.passed == n and
-                                              len(safety.layers) >= 2),
-                             "supervisor layers of pedalpath.robot.safety exercised by the "
-                             "scenarios of pedalpath.robot.faults"))
-    return Scorecard(tuple(rows), ws, fc, float(body_weight), stored, wall_4, wall_ideal, alt)
+        return ScoreRow("safety", "Safety", "sec. 3.9", "High",
+                        "several layers of safety checks", None, "", "not evaluated",
+                        "not evaluated", "the fault scenarios were not run")
+    n = len(safety.scenarios)
+    return ScoreRow("safety", "Safety", "sec. 3.9", "High",
+                    "several layers of safety checks", float(safety.passed),
+                    "scenarios passed",
+                    f"{len(safety.layers)} layers; {safety.passed}/{n} fault scenarios "
+                    "pass", _verdict(n > 0 and safety.passed == n and
+                                     len(safety.layers) >= 2),
+                    "supervisor layers of pedalpath.robot.safety exercised by the "
+                    "scenarios of pedalpath.robot.faults")
 
 
 def table_rows(card: Scorecard) -> list[Sequence[str]]:

@@ -51,7 +51,7 @@ select_by = "E_total"                 # "E_total" (eq. 32) | "f" (Stage II cost)
 crank_direction = "either"            # "either" | "ccw" | "cw": crank sense, constraint (10)
 
 # One [[paths]] table per desired path; at least 2.  Give each path exactly ONE of
-#   points = [[x, y], ...]   the given points, in order along the closed path (>= 5,
+#   points = [[x, y], ...]   the given points, in order along the closed path (>= 4,
 #                            not repeating the first; no self-crossing)
 #   shape  = "d_stride"      a D-shaped stride (sec. 5.1): arc (a cos t, y0 + b sin t),
 #                            t in [0, pi], closed by the chord y = y0; keys a > 0, b > 0
@@ -60,7 +60,7 @@ crank_direction = "either"            # "either" | "ccw" | "cw": crank sense, co
 #                            (optional n_arc >= 3, n_chord >= 1: points on arc and chord)
 #   shape  = "ellipse"       keys center = [x, y] (default [0, 0]), axes = [a, b] (semi-axes
 #                            > 0), tilt_deg (degrees, counter-clockwise, -360..360, default
-#                            0), n (points, default 50)
+#                            0), n (points, >= 4, default 50)
 #   shape  = "superellipse"  as ellipse, plus exponent (>= 1; 2 = ellipse)
 #   shape  = "stair_climber" center, height, width, tilt_deg, n
 #   shape  = "ski"           center, length, height, tilt_deg, exponent, n
@@ -93,11 +93,12 @@ resample = 50
 [stage1]
 box = [[-100.0, 100.0], [-100.0, 100.0]]  # search box of A: [[x_min, x_max], [y_min, y_max]]
                                       # (min < max); default: the paths' bounding-box centre
-                                      # +- 1.5 times its larger side
+                                      # +- 3.5 times its larger side L (pivots up to 3 path
+                                      # sizes away), 40 x 40 cells unless cells is given
 cells = [20, 20]                      # SQP starts: sub-intervals along x and y (each >= 1,
                                       # at most 100000 in all; Example 1 used [40, 40])
 s_max = 0.01                          # keep candidates with S < s_max [unit^2] (> 0;
-                                      # default 0.01 cm^2, sec. 3.2 footnote 4)
+                                      # default 2e-6 L^2; sec. 3.2 footnote 4: 0.01 cm^2)
 l5_max = 90.0                         # constraint (11): l5 < l5_max (> 0; default none)
 l2_max = 20.0                         # every crank length l2 < l2_max (> 0; default none)
 dyad = "both"                         # "both" | "outside" (A outside the paths, l2 < l5)
@@ -106,17 +107,22 @@ dyad = "both"                         # "both" | "outside" (A outside the paths,
 # Stage II: circle fit of the locus of C (l3, beta; D, l4 from the fit), sec. 3.3.
 [stage2]
 l3_range = [20.0, 150.0]              # coupler length interval (0 < low < high; default
-                                      # 0.25 to 2 times the largest path diagonal)
+                                      # 0.25 to 4 times the largest path diagonal d)
 l3_cells = 8                          # sub-intervals of l3 (1..10000, default 8)
 beta_cells = 4                        # sub-intervals of beta in [0, 2 pi) (1..10000, default 4)
 # min_transmission_angle_deg = 30.0   # keep mu (angle BCD) in [mu, 180 - mu] deg over the
                                       # crank turn (0 < mu < 90; default: no limit, the paper's)
+# Practical bounds (beyond the paper), [unit]: constraints of Stages II and III.
+# l1_max = 150.0                      # ground link l1 (> 0; default none)
+# l4_max = 100.0                      # rocker l4 (> 0; default none)
+# d_box = [[-100.0, 100.0], [-100.0, 50.0]]  # box for the rocker pivot D (default none)
+# size_max = 250.0                    # every link at most this (> 0; default 4 d; inf: none)
 
 # Stage III: refinement of the Stage II mechanism on the true path error.
 [stage3]
 refine = true                         # run Stage III (default true; --no-refine turns it off)
 objective = "lsq"                     # "lsq" (sum of squared point errors) | "minimax"
-seed = 0                              # random seed (integer >= 0, default 0)
+                                      # (no seed: every stage is a deterministic multistart)
 
 # Optional: published values to print beside ours (see examples/vilas_example1.toml).
 # [paper]
@@ -145,7 +151,7 @@ title = "my pedal path"               # free text for tables, figures and report
 length_unit = "cm"                    # "m" | "cm" | "mm"
 
 # The desired pedal path: x fore-aft (the user faces -x), z up; exactly ONE of
-#   points = [[x, z], ...]   in order along the closed path (>= 5, no self-crossing)
+#   points = [[x, z], ...]   in order along the closed path (>= 4, no self-crossing)
 #   shape = "ellipse"        center = [x, z], axes = [a, b] (semi-axes), tilt_deg, n
 #   shape = "superellipse"   as ellipse, plus exponent
 #   shape = "stair_climber"  center, height, width, tilt_deg, n
@@ -162,7 +168,7 @@ axes = [25.0, 11.0]                   # semi-axes: 50 x 22 cm (Lu, Chien & Chen 
                                       # ~50.6 x 17.2 cm measured; DeJong sec. 3.3: average
                                       # workspace under 55 x 36 cm)
 tilt_deg = -6.0                       # degrees, counter-clockwise (-6: front raised)
-n = 72                                # points (>= 3)
+n = 72                                # points (>= 4)
 
 #@dimensioning
 # Dimensioning of the crank arms (sec. 5.4.1), used when [device] gives no crank arms:
@@ -313,7 +319,27 @@ def _blocks(text: str, enabled: dict[str, bool]) -> str:
 _DROP = {"simulate"}  # blocks left out entirely (not commented) when disabled
 
 
-def render(kind: str, *, device: bool = False, simulate: bool = False) -> str:
+def _single(text: str) -> str:
+    """The synthesis template with one ``[[paths]]`` table (ordinary path synthesis)."""
+    head = "# pedalpath four-bar synthesis design file  (pedalpath synth FILE)\n"
+    one = ("# ONE path (this template, `pedalpath new synth --single`): ordinary path synthesis "
+           "of one\n# four-bar crank-rocker (m = 1); `adjustment` is then optional and not "
+           "used, since nothing\n# is adjusted between paths.  Add [[paths]] tables for an "
+           "adjustable mechanism.\n")
+    out = text.replace(head, head + "#\n" + one, 1)
+    out = out.replace('title = "my adjustable four-bar"', 'title = "my four-bar"', 1)
+    out = out.replace('adjustment = "crank_length"           # one of the above (required)',
+                      '# adjustment = "crank_length"         # one of the above (required with '
+                      '2+ paths)', 1)
+    out = out.replace("# One [[paths]] table per desired path; at least 2.",
+                      "# One [[paths]] table per desired path (here one).", 1)
+    start = out.index('[[paths]]\nname = "stride 54 cm"')
+    end = out.index("# points = [[20.0, 4.0]", start)
+    return out[:start] + out[end:]
+
+
+def render(kind: str, *, device: bool = False, simulate: bool = False,
+           single: bool = False) -> str:
     """The template of ``kind`` (``"synth"`` or ``"robot"``) as TOML text.
 
     Parameters
@@ -324,6 +350,8 @@ def render(kind: str, *, device: bool = False, simulate: bool = False) -> str:
         commented out) instead of dimensioning them.
     simulate : bool
         Robot only: add the simulation tables (``[masses]`` only without ``device``).
+    single : bool
+        Synth only: one ``[[paths]]`` table (ordinary path synthesis, no adjustment).
 
     Raises
     ------
@@ -334,7 +362,10 @@ def render(kind: str, *, device: bool = False, simulate: bool = False) -> str:
         if device or simulate:
             raise DesignError("new synth: --device and --simulate apply to robot designs only; "
                               "expected 'pedalpath new robot'", field="kind")
-        return _SYNTH
+        return _single(_SYNTH) if single else _SYNTH
+    if single:
+        raise DesignError("new robot: --single applies to synthesis designs only; expected "
+                          "'pedalpath new synth --single'", field="single")
     if kind == "robot":
         return _blocks(_ROBOT, {"dimensioning": not device, "device": device,
                                 "simulate": simulate, "masses": not device})

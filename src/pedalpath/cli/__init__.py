@@ -37,6 +37,16 @@ class _Parser(argparse.ArgumentParser):
 #: Top-level sub-command modules and ``robot`` sub-command modules, in help order.
 COMMANDS: tuple[str, ...] = ("demo", "synth", "new", "validate")
 ROBOT_COMMANDS: tuple[str, ...] = ("robot_check", "robot_simulate", "robot_faults")
+#: Top-level commands registered when their module exists (``pedalpath.cli.<name>`` with
+#: ``add_parser(subparsers)``): the web designer and the sweeps.
+OPTIONAL_COMMANDS: tuple[str, ...] = ("serve", "sweep")
+
+
+def _present(name: str) -> bool:
+    """Whether the module ``pedalpath.cli.<name>`` exists (found without importing it)."""
+    import importlib.util
+
+    return importlib.util.find_spec(f"pedalpath.cli.{name}") is not None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -54,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"pedalpath.cli.{name}").add_parser(sub)
+    for name in OPTIONAL_COMMANDS:
+        if _present(name):
+            importlib.import_module(f"pedalpath.cli.{name}").add_parser(sub)
     if ROBOT_COMMANDS:
         robot = sub.add_parser(
             "robot", help="the cyclic robot of DeJong et al. (2011): check, simulate, faults"

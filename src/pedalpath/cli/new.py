@@ -32,6 +32,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--simulate", action="store_true",
                    help="robot: add the [user], [controller], [simulation] tables "
                         "(pedalpath robot simulate)")
+    p.add_argument("--single", action="store_true",
+                   help="synth: one path (ordinary four-bar synthesis; no adjustment)")
     p.add_argument("-o", "--output", metavar="FILE", default=None,
                    help="write the template to FILE instead of stdout")
     p.add_argument("--force", action="store_true", help="with --output: overwrite FILE")
@@ -40,7 +42,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print (or write) the template; 0 on success.  Raises DesignError on misuse."""
-    text = render(args.kind, device=args.device, simulate=args.simulate)
+    text = render(args.kind, device=args.device, simulate=args.simulate,
+                  single=getattr(args, "single", False))
     if args.output is None:
         if args.force:
             raise DesignError("--force: given without --output; expected --output FILE",

@@ -25,7 +25,6 @@ from pathlib import Path as FsPath
 from typing import Any
 
 from pedalpath._output import dumps_json
-from pedalpath.design.common import load_toml
 from pedalpath.exceptions import DesignError
 
 __all__ = ["SIMULATION_TABLES", "ValidationSummary", "add_parser", "detect_kind", "run",
@@ -98,6 +97,8 @@ def validate_file(filename: str | os.PathLike[str]) -> ValidationSummary:
     DesignError
         The first problem found, naming the key.
     """
+    from pedalpath.design.common import load_toml
+
     data = load_toml(filename)
     name = os.fspath(filename)
     kind = detect_kind(data, name)
@@ -119,6 +120,9 @@ def validate_file(filename: str | os.PathLike[str]) -> ValidationSummary:
                    path_names=[pd.path_name(k) for k in range(len(pd.paths))],
                    allow_shift=pd.allow_shift)
         return out
+    from pedalpath.jobs import strip_extra_tables
+
+    data = strip_extra_tables(data, base)  # [legs], [workout], [electrical]: validated here
     if kind == "faults":
         from pedalpath.design.safety import parse_fault_design
 

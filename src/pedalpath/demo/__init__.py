@@ -4,14 +4,20 @@
 
 1. Vilas & Ghosal Example 1 (sec. 5.1, crank-length adjustment) and Example 2 (sec. 5.2,
    Table 1: Type I rocker pivot and Type II rocker length) through
-   :func:`pedalpath.cli.synth.run_design`;
+   the synthesis job (:mod:`pedalpath.jobs.synth`);
 2. the robot check of the default elliptical path (DeJong et al. 2011, sec. 5.4-5.5)
-   through :func:`pedalpath.cli.robot_check.run_check`;
+   through the robot check job (:mod:`pedalpath.jobs.robot_check`);
 3. the section 6 simulation (300 W, I3 = 10 kg m^2, b = 3.5 N m s) and three variants
    (the user's force peak at 200 and 250 deg instead of 225 deg; the ``tau3_zero``
-   projection) through :func:`pedalpath.cli.robot_simulate.run_simulation`;
-4. the fault scenarios of the safety supervisor, if that module is available;
-5. the scorecard of the default device against DeJong sec. 3 and Table 1
+   projection) through the simulation job (:mod:`pedalpath.jobs.robot_simulate`);
+4. the fault scenarios of the safety supervisor (:mod:`pedalpath.jobs.robot_faults`);
+5. "both legs": single vs dependent vs independent robots for the hemiparetic user of
+   ``examples/hemiparetic.toml`` (DeJong sec. 2;
+   :func:`pedalpath.robot.twoleg_compare.compare_modes`), and "energy": is the section 6
+   machine on a DC bus self-powered, with what capacitor, down to which drive efficiency
+   (secs. 3.8, 6.3; ``examples/dejong_energy.toml``,
+   :func:`pedalpath.robot.workout_energy.run_workout`), both in :mod:`._legs_energy`;
+6. the scorecard of the default device against DeJong sec. 3 and Table 1
    (:mod:`pedalpath.scorecard`),
 
 and writes ``OUT/index.html`` (one self-contained page: every figure of the two papers
@@ -23,9 +29,10 @@ explained, the two animated GIFs, versions, settings and run times), ``OUT/resul
 Everything is staged (:class:`pedalpath._output.OutputDir`): a failed run leaves ``OUT``
 as it was.
 
-The numbers are those of the ``--json`` objects: the demo calls the same glue and the
-same JSON builders as the commands.  ``quick=True`` runs a reduced setting (8 simulated
-cycles instead of 16, 3 s fault scenarios, 8-frame GIFs) for tests.
+The numbers are those of the ``--json`` objects: the demo runs the same jobs
+(:mod:`pedalpath.jobs`) as the commands.  ``quick=True`` runs a reduced setting (8 simulated
+cycles instead of 16, 3 s fault scenarios, 8-frame GIFs, no interval-programme figure) for
+tests.
 """
 
 from pedalpath.demo._context import DemoResult, StageTime

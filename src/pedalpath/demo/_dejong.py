@@ -1,8 +1,8 @@
 """The DeJong et al. (2011) sections of the demo: check, simulation, faults, scorecard.
 
-The stages run the default path through :func:`pedalpath.cli.robot_check.run_check`
+The stages run the default path through the robot check job (:mod:`pedalpath.jobs`)
 (sec. 5.2-5.5, Figs. 6-11), the section 6 simulation and its variants through
-:func:`pedalpath.cli.robot_simulate.run_simulation` (Figs. 12-14), the fault scenarios of
+the simulation job (Figs. 12-14), the fault scenarios of
 the safety supervisor (sec. 3.9) and the scorecard of sec. 3 and Table 1.
 
 References
@@ -24,41 +24,52 @@ from pedalpath.demo._tables import _meets, _with_diff
 
 def stage_check(ctx: _Context, upd: Callable[[float], None]) -> None:
     """DeJong sec. 5.4-5.5: robot check of the default path, Figs. 6-11, the table."""
-    from pedalpath.cli.robot_check import run_check, to_json
-    from pedalpath.design.robot import load_robot_design
+    from pedalpath import jobs
+    from pedalpath.jobs.check_one import CheckOutcome
     from pedalpath.plots import workspace as W
 
     name = "dejong_default"
-    design = replace(load_robot_design(ctx.design(name)), source=ctx.source(name))
-    o = run_check(design)
-    doc = to_json(o)
+    design = replace(jobs.load_design(ctx.design(name), "robot_check"),
+                     source=ctx.source(name))
+    o = jobs.run("robot_check", design)
+    assert isinstance(o, CheckOutcome)
+    doc = o.to_dict()
     ctx.runs[name] = doc
+    dev = o.device
+    if dev is None:  # the shipped default path is dimensionable; a broken example is an error
+        from pedalpath.exceptions import DesignError
+
+        raise DesignError(f"{ctx.source(name)}: " + "; ".join(o.report.problems),
+                          field="path")
     upd(0.3)
     ctx.report.section("DeJong et al. (2011): the default pedal path on the cyclic robot "
                        "(sec. 5.2-5.5)")
     ctx.report.paragraph(
-        "A 50 x 22 cm elliptical-trainer path, tilted 6 deg, on the cyclic robot: an A-frame "
-        "pantograph (70 cm links) on two slider-crank arms joined by a differential.  The "
-        "crank arms are dimensioned so that the path touches all four singularity boundaries "
-        f"(sec. 5.4.1).  File: {ctx.source(name)} (command: pedalpath robot check "
+        f"{_path_words(ctx, name)} on the cyclic robot: an A-frame pantograph "
+        f"({dev.pantograph.link_length / design.scale:g} {design.length_unit} links) on "
+        "two slider-crank arms joined by a differential.  "
+        + ("The crank arms are dimensioned so that the path touches all four singularity "
+           "boundaries (sec. 5.4.1)." if o.dimensions is not None else
+           "The crank arms are those of the file's [device].")
+        + f"  File: {ctx.source(name)} (command: pedalpath robot check "
         f"{ctx.source(name)} --json).")
     r = o.report
     if r.joint_path is not None:
-        ctx.figure("check_fig6", W.fig6_four_spaces(o.device, r.joint_path),
+        ctx.figure("check_fig6", W.fig6_four_spaces(dev, r.joint_path),
                    "The default path in the four spaces: pedal x, sliders d12, cranks theta12, "
                    "differential theta34.", "DeJong et al. 2011 Fig. 6")
-    ctx.figure("check_fig7", W.fig7_constant_phase(o.device),
+    ctx.figure("check_fig7", W.fig7_constant_phase(dev),
                "Pedal paths at constant phase theta1 - theta2 = 0, pi and pi/6.",
                "DeJong et al. 2011 Fig. 7")
     upd(0.5)
-    ctx.figure("check_fig8", W.fig8_phases(o.device, r.joint_path, design.path),
+    ctx.figure("check_fig8", W.fig8_phases(dev, r.joint_path, design.path),
                "(a) The set of constant-phase paths and its boundary; (b) the desired path "
                "with the phase it needs.", "DeJong et al. 2011 Fig. 8")
-    ctx.figure("check_fig9", W.fig9_singularity_boundaries(o.device),
+    ctx.figure("check_fig9", W.fig9_singularity_boundaries(dev),
                "The four singularity boundaries (each crank folded or extended) and the "
                "pantograph's height limits.", "DeJong et al. 2011 Fig. 9")
     upd(0.75)
-    ctx.figure("check_fig10", W.fig10_workspace(o.device, design.path, r),
+    ctx.figure("check_fig10", W.fig10_workspace(dev, design.path, r),
                "The workspace: the desired path touches all four boundaries (a valid path).",
                "DeJong et al. 2011 Fig. 10")
     if o.inertia is not None:
@@ -70,6 +81,34 @@ def stage_check(ctx: _Context, upd: Callable[[float], None]) -> None:
         f"{'valid' if doc['valid'] else 'INVALID'}; Fourier order {doc['fourier']['order']} "
         f"({doc['fourier']['max_pedal_error_mm']:.3f} mm)")
     ctx.objects["check"] = o
+
+
+def _toml(ctx: _Context, name: str) -> dict[str, Any]:
+    """The design file ``name`` of this run as parsed TOML (the prose reads its numbers)."""
+    import tomllib
+
+    return tomllib.loads(ctx.design(name).read_text(encoding="utf-8"))
+
+
+def _sci(x: float) -> str:
+    """``2e5`` for 200000, ``1.5e4`` for 15000; plain ``:g`` below 1e4."""
+    if x == 0 or 1e-3 <= abs(x) < 1e4:
+        return f"{x:g}"
+    m, e = f"{x:.6e}".split("e")
+    return f"{float(m):g}e{int(e)}"
+
+
+def _path_words(ctx: _Context, name: str) -> str:
+    """``A 50 x 22 cm ellipse path, tilted 6 deg`` from the design's [path] table."""
+    doc = _toml(ctx, name)
+    p, u = doc.get("path", {}), doc.get("length_unit", "")
+    label = p.get("name", "pedal")
+    if p.get("shape") == "ellipse" and "axes" in p:
+        a, b = p["axes"]
+        tilt = abs(float(p.get("tilt_deg", 0.0)))
+        return (f"A {2 * a:g} x {2 * b:g} {u} {label} path (an ellipse)"
+                + (f", tilted {tilt:g} deg" if tilt else ""))
+    return f"The {label} path ({p.get('shape', 'given points')})"
 
 
 def _table_check(ctx: _Context, doc: dict[str, Any]) -> None:
@@ -129,13 +168,13 @@ SIM_VARIANTS = (
 
 
 def _run_sim(ctx: _Context, name: str, upd: Callable[[float], None] | None) -> Any:
-    from pedalpath.cli.robot_simulate import run_simulation, to_json
-    from pedalpath.design.simulate import load_simulation_design
+    from pedalpath import jobs
+    from pedalpath.jobs import robot_simulate
 
-    d = load_simulation_design(ctx.design(name))
+    d = jobs.load_design(ctx.design(name), "robot_simulate")
     d = replace(d, robot=replace(d.robot, source=ctx.source(name)))
-    o = run_simulation(d, upd)
-    ctx.runs[name] = to_json(o)
+    o = robot_simulate.run(d, progress=None if upd is None else (lambda f, _stage: upd(f)))
+    ctx.runs[name] = o.to_dict()
     return o
 
 
@@ -152,13 +191,18 @@ def stage_simulate(ctx: _Context, upd: Callable[[float], None]) -> None:
         upd(0.4 + 0.1 * (k + 1))
     ctx.objects["sim"] = o
     path = o.design.robot.path
-    ctx.report.section("DeJong et al. (2011) section 6: simulation with a 300 W user")
+    user = _toml(ctx, name).get("user", {})
+    watts = f"{o.design.user.power:g} W" if o.design.user.power is not None else "its own power"
+    ctx.report.section(f"DeJong et al. (2011) section 6: simulation with a {watts} user")
+    df, c = o.device.differential, o.design.controller
     ctx.report.paragraph(
-        "The cyclic robot with link masses, a 10 kg m^2 flywheel and a 3.5 N m s damper on 3, "
-        "the phase actuator on 4 under the theta34 PD path controller (eq. (5), K = 2e5 N "
-        "m/rad, B = 400 N m s/rad, projected on the path normal), and a user model shaped "
-        "like DeJong's Fig. 3 (104 kg, vertical peak 1.6 body weights in the lower front) "
-        "fitted by an 11-term Fourier series in theta3 and scaled to 300 W.  File: "
+        f"The cyclic robot with link masses, a {df.flywheel_inertia:g} kg m^2 flywheel and a "
+        f"{df.damping:g} N m s damper on 3, the phase actuator on 4 under the theta34 PD path "
+        f"controller (eq. (5), K = {_sci(c.stiffness)} N m/rad, B = {c.damping:g} N m s/rad, "
+        f"projection '{c.projection.value}'), and a user model shaped like DeJong's Fig. 3 "
+        f"({user.get('body_mass', '?')} kg, vertical peak {user.get('peak_vertical_bw', '?')} "
+        f"body weights at {user.get('peak_angle_deg', '?')} deg) fitted by an "
+        f"{o.user.n_terms}-term Fourier series in theta3 and scaled to {watts}.  File: "
         f"{ctx.source(name)} (command: pedalpath robot simulate {ctx.source(name)} --json).")
     ctx.figure("sim_fig12", D.fig12_torques(o.result, o.device, o.reference, path),
                "Torques on the device at the time step of the largest user torque.",
@@ -190,15 +234,17 @@ def _table_simulate(ctx: _Context, doc: dict[str, Any]) -> None:
     a = doc["actuators"]
     pp = P["peak_power_w"]
     b = ctx.objects["sim"].device.differential.damping
+    pw = ctx.objects["sim"].design.user.power or doc["user_power_w"]
     rows: list[list[Any]] = [
         ["cadence [rpm]", doc["cadence_rpm"], P["cadence_rpm"],
          f"b w^2 = P: {b:g} x (90 rpm = 9.42 rad/s)^2 = {b * (90 * 2 * math.pi / 60) ** 2:.0f} W, "
-         f"so a 300 W user settles at sqrt(300 / {b:g}) rad/s = "
-         f"{math.sqrt(300 / b) * 60 / (2 * math.pi):.1f} rpm, not 90"],
+         f"so a {pw:g} W user settles at sqrt({pw:g} / {b:g}) rad/s = "
+         f"{math.sqrt(pw / b) * 60 / (2 * math.pi):.1f} rpm, not 90"],
         ["user power [W]", doc["user_power_w"], P["user_power_w"],
-         "the user model is scaled to 300 W at the b w^2 cadence"],
+         f"the user model is scaled to {pw:g} W at the b w^2 cadence"],
         ["damper power b w^2 [W]", doc["damper_power_w"], None,
-         "311 W at exactly 90 rpm; equals the user's power at steady state"],
+         f"{b * (90 * 2 * math.pi / 60) ** 2:.0f} W at exactly 90 rpm; equals the user's "
+         "power at steady state"],
         ["max path error [mm]", doc["max_path_error_mm"], P["max_path_error_mm"],
          "the paper: 'less than 2 mm'; ours ~ (normal user torque) / K"],
         ["P3 <= 0 throughout", "yes" if doc["p3_always_absorbing"] else "no", "yes",
@@ -213,7 +259,9 @@ def _table_simulate(ctx: _Context, doc: dict[str, Any]) -> None:
     rows += [
         ["size ratio 1-2 : 3-4 (peak power)", doc["size_ratio_12_over_34"],
          max(pp["1"], pp["2"]) / max(pp["3"], pp["4"]),
-         "actuators at 3-4 are much smaller, as in the paper"],
+         "actuators at 3-4 are much smaller, as in the paper"
+         if doc["size_ratio_12_over_34"] >= 1.5 else
+         "actuators at 3-4 are NOT much smaller here (ratio < 1.5), unlike the paper's"],
         ["net energy per cycle at 3-4 [J]",
          a["3"]["net_energy_per_cycle_j"] + a["4"]["net_energy_per_cycle_j"], None,
          "equal to that at 1-2 and negative: the device receives energy (sec. 6.3)"],
@@ -234,6 +282,18 @@ def o_passivity(doc: dict[str, Any]) -> str:
     return str(doc.get("passivity", ""))
 
 
+def _variants_caption(ctx: _Context) -> str:
+    """The variants table's caption, each claim from the runs it compares."""
+    p1 = [ctx.runs[v]["actuators"]["1"]["peak_power_w"] for v, _ in SIM_VARIANTS[:3]]
+    spread = max(p1) / min(p1) if min(p1) > 0 else math.inf
+    base, t0 = ctx.runs["dejong_section6"], ctx.runs["dejong_section6_tau3zero"]
+    how = "several-fold" if spread >= 2.0 else f"by up to {100 * (spread - 1):.0f} %"
+    text = f"Where the user's force peak falls changes the 1-2 ratings {how}; the tau3 = 0 "
+    if t0["cadence_rpm"] > base["cadence_rpm"]:
+        return text + "projection lets actuator 4 feed the flywheel and raises the cadence."
+    return text + "projection does not raise the cadence here."
+
+
 def _table_variants(ctx: _Context) -> None:
     rows: list[list[Any]] = []
     for vname, label in SIM_VARIANTS:
@@ -250,15 +310,16 @@ def _table_variants(ctx: _Context) -> None:
     ctx.table("simulate_variants", ["user force / controller", "cadence [rpm]", "P1 peak [W]",
                                     "P2 peak [W]", "P3 peak [W]", "P4 peak [W]",
                                     "max path error [mm]"], rows,
-              "Where the user's force peak falls changes the 1-2 ratings several-fold; the "
-              "tau3 = 0 projection lets actuator 4 feed the flywheel and raises the cadence.",
+              _variants_caption(ctx),
               "DeJong et al. 2011 sec. 6.2, Fig. 14")
     ctx.report.paragraph(
         "The paper's user is 'a rough model ... based on the forces measured on an existing "
         "elliptical' (sec. 6.1) and only its Fig. 3 is published.  Of the force-peak "
         f"positions tried, '{best}' gives the ratings closest to the paper's "
-        "1400 / 1650 / 750 / 470 W; the default design file puts the peak at 225 deg, the "
-        "lower front of the stride of Fig. 3(b).  The paper's 'projected onto the path's current "
+        + " / ".join(f"{P[k]:g}" for k in "1234") + " W; the default design file puts the peak "
+        f"at {_toml(ctx, 'dejong_section6').get('user', {}).get('peak_angle_deg', '?')} deg"
+        " (225 deg is the lower front of the stride of Fig. 3(b)).  The paper's 'projected "
+        "onto the path's current "
         "normal' is read as the Euclidean normal in theta34 space (the controller does no "
         "work on the path); the tau3 = 0 reading of eq. (3) is shown for comparison.  The "
         "last row gives the paper's path-error bound (< 2 mm).")
@@ -268,28 +329,22 @@ def stage_faults(ctx: _Context, upd: Callable[[float], None]) -> None:
     """The safety layers and fault scenarios (DeJong sec. 3.9), when available."""
     name = "dejong_faults"
     ctx.report.section("Safety layers and fault scenarios (DeJong sec. 3.9)")
-    try:
-        from pedalpath.cli.robot_faults import run_faults, to_json
-        from pedalpath.design.safety import load_fault_design
-        from pedalpath.plots import faults as FP
-        from pedalpath.robot.safety import LAYER_TABLE
-    except ImportError as exc:
-        ctx.runs[name] = None
-        ctx.extra["faults_error"] = f"not available: {exc}"
-        ctx.report.paragraph(f"Not evaluated: the safety modules are not available ({exc}).")
-        ctx.summary["safety faults"] = "not evaluated"
-        return
-    d = load_fault_design(ctx.design(name))
+    from pedalpath import jobs
+    from pedalpath.jobs import robot_faults
+    from pedalpath.plots import faults as FP
+    from pedalpath.robot.safety import LAYER_TABLE
+
+    d = jobs.load_design(ctx.design(name), "robot_faults")
     sd = d.simulation
     d = replace(d, simulation=replace(sd, robot=replace(sd.robot, source=ctx.source(name))))
     count = [0]
 
-    def progress(_name: str) -> None:
+    def progress(_fraction: float, _name: str) -> None:
         count[0] += 1
         upd(min(0.95, count[0] / 14.0))
 
-    o = run_faults(d, progress)
-    doc = to_json(o)
+    o = robot_faults.run(d, progress=progress)
+    doc = o.to_dict()
     ctx.runs[name] = doc
     ctx.objects["faults"] = o
     ctx.report.paragraph(

@@ -26,6 +26,9 @@ DESIGNS: dict[str, tuple[str, tuple[tuple[str, str], ...], tuple[tuple[str, str]
     "dejong_section6_tau3zero": ("dejong_section6.toml", (("projection", '"tau3_zero"'),),
                                  (("cycles", "8"),)),
     "dejong_faults": ("dejong_section6.toml", (), ()),
+    "hemiparetic": ("hemiparetic.toml", (), ()),
+    "dejong_energy": ("dejong_energy.toml", (), ()),
+    "intervals": ("intervals.toml", (), ()),
 }
 QUICK_FAULT_DURATION = 3.0  # [s] fault scenario length with quick=True (default 6 s)
 

@@ -17,6 +17,7 @@ from pedalpath.demo._dejong import (
     stage_simulate,
 )
 from pedalpath.demo._designs import DESIGNS, QUICK_FAULT_DURATION, design_text, examples_dir
+from pedalpath.demo._legs_energy import stage_energy, stage_legs
 from pedalpath.demo._vilas import stage_example1, stage_example2
 
 
@@ -60,6 +61,8 @@ _STAGES: tuple[tuple[str, Callable[[_Context, Callable[[float], None]], None]], 
     ("robot check", stage_check),
     ("robot simulate", stage_simulate),
     ("safety faults", stage_faults),
+    ("both legs", stage_legs),
+    ("energy", stage_energy),
     ("scorecard", stage_scorecard),
 )
 

@@ -1,7 +1,7 @@
 """The Vilas & Ghosal sections of the demo: Examples 1 and 2, Figs. 3-6, Table 1.
 
-Each stage runs a design file through :func:`pedalpath.cli.synth.run_design` (the glue of
-``pedalpath synth``) and adds its figures and the tables of our numbers beside the
+Each stage runs a design file through the synthesis job (:mod:`pedalpath.jobs.synth`, the
+job of ``pedalpath synth``) and adds its figures and the tables of our numbers beside the
 published ones to the report.
 
 References
@@ -31,30 +31,18 @@ EXAMPLE1_PATHS = ((20.0, 4.0), (27.0, 2.25), (35.0, 0.0))
 EXAMPLE1_EMAX = (2.8592, 3.0108, 1.5172)
 
 
-def _synth_progress(upd: Callable[[float], None]) -> Callable[[str, int, int], None]:
-    seen: list[str] = []
-
-    def cb(stage: str, done: int, total: int) -> None:
-        if stage not in seen:
-            seen.append(stage)
-        k = seen.index(stage)
-        upd(min(0.99, (k + (done / total if total else 1.0)) / 3.0))
-
-    return cb
-
-
 def _run_synth(ctx: _Context, name: str, upd: Callable[[float], None] | None) -> Any:
-    from pedalpath.cli.synth import outcome_json, run_design
-    from pedalpath.design.synth import load_synth_design
+    from pedalpath import jobs
 
-    design = replace(load_synth_design(ctx.design(name)), source=ctx.source(name))
-    out = run_design(design, _synth_progress(upd) if upd is not None else None)
-    ctx.runs[name] = outcome_json(design, out)
+    design = replace(jobs.load_design(ctx.design(name), "synth"), source=ctx.source(name))
+    out = jobs.run("synth", design,
+                   progress=None if upd is None else (lambda f, _stage: upd(min(0.99, f))))
+    ctx.runs[name] = out.to_dict()
     return design, out
 
 
 def _synth_figures(ctx: _Context, tag: str, design: Any, out: Any, example: str) -> None:
-    from pedalpath.cli.synth import DRIVING_SIDE
+    from pedalpath.design.synth import DRIVING_SIDE
     from pedalpath.fourbar.kinematics import coupler_curve
     from pedalpath.plots import fourbar as pf
 
@@ -267,8 +255,8 @@ def stage_example2(ctx: _Context, upd: Callable[[float], None]) -> None:
     ctx.report.paragraph(
         "Two paths with the same driving-dyad workspace (Peng & Sodhi 2010).  The paper "
         "compares the driven-side adjustments and chooses Type I, the adjustable rocker pivot "
-        "D.  The paper does not print the 20 points per path, so the shipped file "
-        "reconstructs them from the paper's own Type I mechanism (RECONSTRUCTED DATA, see "
+        "D.  The paper does not print the 20 points per path, so the shipped file traces "
+        "them from the paper's own Type I mechanism (RECONSTRUCTED DATA, see "
         f"{ctx.source('vilas_example2')}); Type II is the same file with adjustment = "
         f"\"rocker_length\" ({ctx.source('vilas_example2_type2')}).")
     _synth_figures(ctx, "example2", design, out, "Example 2 (Type I)")
@@ -336,18 +324,43 @@ def _table_example2(ctx: _Context) -> None:
                            "Type II, pedalpath", "Type II, paper"], rows,
               "Example 2: Table 1 of the paper beside pedalpath's Stage II mechanisms (a single "
               "paper value applies to both paths).", "Vilas & Ghosal Table 1")
-    t2 = d2.get("error")
-    e1, e2 = d1["stage2"]["e_total"], d2.get("stage2", {}).get("e_total")
-    ctx.report.paragraph(
-        "Why they differ: the paths are reconstructed from the paper's Type I mechanism, so "
-        f"pedalpath's Type I recovers it and traces them almost exactly (E_total {e1:.3g} cm "
-        "against the paper's 3.800 cm on the original, unpublished data); the paper's errors "
-        "are shown for reference, not as a target.  "
-        + (f"Type II was disqualified here: {t2}.  " if t2 else
-           f"Type II (adjustable rocker length) does worse, E_total {e2:.3g} cm (paper 28.205 "
-           "cm), so the choice of Type I (least f and E_total, sec. 5.2) is reproduced.  ")
-        + "Each type keeps the Stage I candidate pivot A that gives it the least f, so the "
-        "two types may sit on different pivots (the paper's: (0, -18) and (0, -18.551)).  "
-        "Types III and IV (coupler length and angle) are disqualified in the paper by "
-        "Stage II constraints.")
+    ctx.report.paragraph(_example2_verdict(d1, d2))
 
+
+def _example2_verdict(d1: dict[str, Any], d2: dict[str, Any]) -> str:
+    """How Types I and II compare, every comparison read from the two ``--json`` objects."""
+    p1, p2 = d1["paper"] or {}, d2.get("paper") or {}
+    e1, pe1 = d1["stage2"]["e_total"], p1.get("e_total")
+    text = ("Why they differ from the paper: the paths are traced from the paper's own Type I "
+            "mechanism (the paper does not print its data), so Type I can fit them exactly and a "
+            "type search (adjustment = \"auto\") recovers the type that generated them by "
+            "construction: a consistency check of the method, not an independent reproduction "
+            "of Table 1.  pedalpath's Type I traces "
+            f"them with E_total {e1:.3g} cm (Stage II)"
+            + (f" against the paper's {pe1:g} cm on its original, unpublished data" if pe1
+               else "") + "; the paper's errors are shown for reference, not as a target.  ")
+    t2 = d2.get("error")
+    if t2:
+        text += f"Type II was disqualified here: {t2}.  "
+    else:
+        e2, f1, f2 = d2["stage2"]["e_total"], d1["stage2"]["f"], d2["stage2"]["f"]
+        pe2 = p2.get("e_total")
+        worse_e, worse_f = e2 > e1, f2 > f1
+        text += (f"Type II (adjustable rocker length) gives E_total {e2:.3g} cm"
+                 + (f" (paper {pe2:g} cm)" if pe2 else "")
+                 + f" and f {f2:.4g} cm^2 against Type I's {f1:.4g} cm^2: ")
+        if worse_e and worse_f:
+            text += ("worse on both, so the paper's choice of Type I (least f and E_total, "
+                     "sec. 5.2) is reproduced.  ")
+        elif worse_e or worse_f:
+            text += (f"worse on {'E_total' if worse_e else 'f'} only, so the choice of Type I "
+                     "holds by that criterion alone.  ")
+        else:
+            text += "no worse, so the paper's choice of Type I is NOT reproduced here.  "
+    pa = [t["A"] for t in (p1, p2) if t.get("A")]
+    return (text + "Each type keeps the Stage I candidate pivot A that gives it the least f, so "
+            "the two types may sit on different pivots"
+            + (" (the paper's: " + " and ".join(f"({a[0]:g}, {a[1]:g})" for a in pa) + ")"
+               if len(pa) == 2 else "")
+            + ".  Types III and IV (coupler length and angle) are disqualified in the paper by "
+            "Stage II constraints.")

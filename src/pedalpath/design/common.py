@@ -12,7 +12,7 @@ import math
 import os
 import re
 import tomllib
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path as FsPath
 from typing import Any
 
@@ -41,30 +41,33 @@ def load_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Read a TOML design file; every failure becomes one readable DesignError."""
     p = FsPath(path)
     if not p.exists():
-        raise DesignError(f"{p}: no such file")
+        raise DesignError(f"{p}: no such file", field="file")
     if p.is_dir():
-        raise DesignError(f"{p}: is a directory; expected a TOML design file")
+        raise DesignError(f"{p}: is a directory; expected a TOML design file", field="file")
     size = p.stat().st_size
     if size > MAX_FILE_BYTES:
-        raise DesignError(f"{p}: {size} bytes; expected a design file under {MAX_FILE_BYTES} bytes")
+        raise DesignError(f"{p}: {size} bytes; expected a design file under {MAX_FILE_BYTES} "
+                          "bytes", field="file")
     with open(p, "rb") as fh:  # never more than the limit (a device such as /dev/zero)
         raw = fh.read(MAX_FILE_BYTES + 1)
     if len(raw) > MAX_FILE_BYTES:  # grew since stat, or a device file
-        raise DesignError(f"{p}: over {MAX_FILE_BYTES} bytes; expected a smaller design file")
+        raise DesignError(f"{p}: over {MAX_FILE_BYTES} bytes; expected a smaller design file",
+                          field="file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
-        raise DesignError(f"{p}: line {line}: not valid UTF-8 text; expected a TOML file") from None
+        raise DesignError(f"{p}: line {line}: not valid UTF-8 text; expected a TOML file",
+                          field="file") from None
     if len(raw) > PRESCAN_BYTES:
         _prescan(raw)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise DesignError(f"{p}: not valid TOML: {exc}") from None
+        raise DesignError(f"{p}: not valid TOML: {exc}", field="file") from None
     except RecursionError:
         raise DesignError(f"{p}: not valid TOML: arrays or tables nested too deeply; expected "
-                          "a design file") from None
+                          "a design file", field="file") from None
 
 
 def _prescan(raw: bytes) -> None:
@@ -241,13 +244,23 @@ class Table:
                               field=k)
         return arr
 
+    def expect(self, *names: str) -> None:
+        """Declare ``names`` as keys of this table although they are not read (optional keys
+        of the chosen shape, absent here): an unknown key's message lists them too."""
+        self._seen.update(names)
+
     def finish(self) -> None:
-        """Raise on every key of this table that no getter read."""
+        """Raise on every key of this table that no getter read, listing the keys this table
+        takes and the closest one ("did you mean `axes`?")."""
+        import difflib
+
         unknown = sorted(set(self.data) - self._seen)
         if unknown:
             allowed = ", ".join(sorted(self._seen)) or "(none)"
+            close = difflib.get_close_matches(unknown[0], sorted(self._seen), n=1, cutoff=0.6)
+            hint = f" (did you mean `{close[0]}`?)" if close else ""
             raise DesignError(
-                f"{self.key(unknown[0])}: unknown key; expected one of: {allowed}",
+                f"{self.key(unknown[0])}: unknown key{hint}; expected one of: {allowed}",
                 field=self.key(unknown[0]))
 
 
@@ -352,43 +365,54 @@ def parse_path(
             raise DesignError(f"{table.key('csv')}: {exc}", field=table.key("csv")) from None
         too_big("csv", path.points / scale, f" ({fname})")
     else:
-        shape = table.get_str("shape", choices=SHAPES)
-        kwargs: dict[str, Any] = {}
-        for key, kind_ in SHAPES[shape].items():
-            if not table.has(key):
-                continue
-            if kind_ == "pair":
-                a, b = table.get_pair(key)
-                too_big(key, (a, b))
-                if key == "axes" and not (a > 0 and b > 0):
-                    raise DesignError(f"{table.key(key)}: [{a:g}, {b:g}]; expected two "
-                                      "semi-axes > 0", field=table.key(key))
-                kwargs[key] = (a * scale, b * scale)
-            elif kind_ == "length":
-                v = table.get_float(key)
-                too_big(key, v)
-                if key != "y0" and not v > 0:
-                    raise DesignError(f"{table.key(key)}: {v:g} is out of range; expected > 0",
-                                      field=table.key(key))
-                kwargs[key] = v * scale
-            elif kind_ == "angle":
-                kwargs["tilt"] = math.radians(table.get_float(key, min=-360.0, max=360.0))
-            elif kind_ == "int":  # the shape function checks its own minimum (n >= 4, ...)
-                kwargs[key] = table.get_int(key, min=1, max=MAX_POINTS)
-            else:
-                kwargs[key] = table.get_float(key)
-        func = getattr(P, shape)
-        for pname, par in inspect.signature(func).parameters.items():
-            if par.default is inspect.Parameter.empty and not table.has(pname):
-                raise DesignError(f"{table.key(pname)}: missing; this key is required for "
-                                  f"shape {shape!r}", field=table.key(pname))
-        try:
-            path = func(name=name or shape, **kwargs)
-        except DesignError as exc:
-            msg, k = str(exc), exc.field
-            if k and msg.startswith(f"{k}: ") and table.has(k.split("[")[0]):
-                # a shape keyword ("n", "axes[0]") named as the file's key ("path.n")
-                raise DesignError(table.key(k) + msg[len(k):], field=table.key(k)) from None
-            raise DesignError(f"{table.where}: {msg}", field=table.where) from None
+        path = _parse_shape(table, scale, name, too_big)
     table.finish()
     return path, resample
+
+
+def _parse_shape(table: Table, scale: float, name: str,
+                 too_big: Callable[..., None]) -> Any:
+    """The named shape of ``table`` (``shape = ...`` and that shape's keys), in metres."""
+    from pedalpath import paths as P
+
+    shape = table.get_str("shape", choices=SHAPES)
+    kwargs: dict[str, Any] = {}
+    for key, kind_ in SHAPES[shape].items():
+        if not table.has(key):
+            continue
+        if kind_ == "pair":
+            a, b = table.get_pair(key)
+            too_big(key, (a, b))
+            if key == "axes" and not (a > 0 and b > 0):
+                raise DesignError(f"{table.key(key)}: [{a:g}, {b:g}]; expected two "
+                                  "semi-axes > 0", field=table.key(key))
+            kwargs[key] = (a * scale, b * scale)
+        elif kind_ == "length":
+            v = table.get_float(key)
+            too_big(key, v)
+            if key != "y0" and not v > 0:
+                raise DesignError(f"{table.key(key)}: {v:g} is out of range; expected > 0",
+                                  field=table.key(key))
+            kwargs[key] = v * scale
+        elif kind_ == "angle":
+            kwargs["tilt"] = math.radians(table.get_float(key, min=-360.0, max=360.0))
+        elif kind_ == "int":  # the shape function checks its own minimum (n >= 4, ...)
+            kwargs[key] = table.get_int(key, min=1, max=MAX_POINTS)
+        else:
+            kwargs[key] = table.get_float(key)
+    table.expect(*SHAPES[shape])
+    table.finish()  # an unknown key (a typo of a shape key) before "missing"
+    func = getattr(P, shape)
+    for pname, par in inspect.signature(func).parameters.items():
+        if par.default is inspect.Parameter.empty and not table.has(pname):
+            raise DesignError(f"{table.key(pname)}: missing; this key is required for "
+                              f"shape {shape!r}", field=table.key(pname))
+    try:
+        path = func(name=name or shape, **kwargs)
+    except DesignError as exc:
+        msg, k = str(exc), exc.field
+        if k and msg.startswith(f"{k}: ") and table.has(k.split("[")[0]):
+            # a shape keyword ("n", "axes[0]") named as the file's key ("path.n")
+            raise DesignError(table.key(k) + msg[len(k):], field=table.key(k)) from None
+        raise DesignError(f"{table.where}: {msg}", field=table.where) from None
+    return path

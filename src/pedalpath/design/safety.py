@@ -43,13 +43,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path as FsPath
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pedalpath.design.common import Table, load_toml
 from pedalpath.design.simulate import SimulationDesign, parse_simulation_design
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.faults import FaultBounds
 from pedalpath.units import RPM
+
+if TYPE_CHECKING:
+    from pedalpath.robot.twoleg_setup import LegsSpec
 
 __all__ = ["FaultDesign", "SafetySettings", "load_fault_design", "parse_fault_design",
            "parse_safety"]
@@ -105,10 +108,12 @@ class SafetySettings:
 
 @dataclass(frozen=True)
 class FaultDesign:
-    """A validated fault design file: the simulation design plus ``[safety]``."""
+    """A validated fault design file: the simulation design plus ``[safety]``; ``legs`` is
+    the simulation's ``[legs]`` (:func:`pedalpath.design.legs.split_legs`), None without."""
 
     simulation: SimulationDesign
     safety: SafetySettings
+    legs: LegsSpec | None = None
 
 
 def parse_safety(t: Table | None) -> SafetySettings:
@@ -146,11 +151,12 @@ def parse_fault_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
                        source: str = "") -> FaultDesign:
     """Validate parsed TOML ``data``: the simulation tables and ``[safety]``."""
     if not isinstance(data, dict):
-        raise DesignError("design: not a table; expected a TOML document")
+        raise DesignError("design: not a table; expected a TOML document", field="design")
     rest = dict(data)
     safety = rest.pop("safety", None)
     sim = parse_simulation_design(rest, base_dir=base_dir, source=source)
-    return FaultDesign(sim, parse_safety(None if safety is None else Table(safety, "safety")))
+    return FaultDesign(sim, parse_safety(None if safety is None else Table(safety, "safety")),
+                       sim.legs)
 
 
 def load_fault_design(filename: str | os.PathLike[str]) -> FaultDesign:

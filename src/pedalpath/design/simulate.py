@@ -43,6 +43,11 @@ keys are errors.  Layout::
     steady_tol = 1e-3
     analysis_cycles = 2
     gravity = 9.80665
+    rate_policy = "auto"    # | "refuse" | "off": a rate below the stable one is raised/refused
+
+    [legs]              # two legs (pedalpath.design.legs), optional
+    [workout]           # a workout programme (pedalpath.design.workout), optional
+    [electrical]        # the DC bus and drives (pedalpath.design.electrical), optional
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path as FsPath
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pedalpath.design.common import Table, load_toml
 from pedalpath.design.robot import RobotDesign, parse_robot_design
@@ -60,6 +65,11 @@ from pedalpath.robot.control import PathController, Projection
 from pedalpath.robot.dynamics import GRAVITY
 from pedalpath.robot.user import UserForceShape, UserForceTable, read_force_table
 from pedalpath.units import DEG, RPM
+
+if TYPE_CHECKING:
+    from pedalpath.robot.bus import Electrical
+    from pedalpath.robot.twoleg_setup import LegsSpec
+    from pedalpath.robot.workout import Workout
 
 __all__ = ["MassSettings", "SimulationDesign", "SimulationSettings", "UserSettings",
            "load_simulation_design", "parse_simulation_design"]
@@ -112,6 +122,7 @@ class SimulationSettings:
     steady_tol: float = 1e-3
     analysis_cycles: int = 2
     gravity: float = GRAVITY
+    rate_policy: str = "auto"
 
 
 @dataclass(frozen=True)
@@ -124,6 +135,9 @@ class SimulationDesign:
     controller: PathController
     reference_order: int | None
     simulation: SimulationSettings
+    legs: LegsSpec | None = None
+    workout: Workout | None = None
+    electrical: Electrical | None = None
 
 
 def load_simulation_design(filename: str | os.PathLike[str]) -> SimulationDesign:
@@ -219,6 +233,7 @@ def _simulation(t: Table | None) -> SimulationSettings:
                                max=1.0),
         analysis_cycles=t.get_int("analysis_cycles", d.analysis_cycles, min=1, max=1000),
         gravity=t.get_float("gravity", d.gravity, min=0.0, unit="m/s^2"),
+        rate_policy=t.get_str("rate_policy", d.rate_policy, choices=("auto", "refuse", "off")),
     )
     t.finish()
     if s.method == "rk4" and s.cycles * 2 * math.pi / s.initial_cadence * s.rate > 5e7:
@@ -229,10 +244,12 @@ def _simulation(t: Table | None) -> SimulationSettings:
 
 def parse_simulation_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = ".",
                             source: str = "") -> SimulationDesign:
-    """Validate parsed TOML ``data``: the robot tables and the simulation tables."""
+    """Validate parsed TOML ``data``: the robot tables, the simulation tables and the
+    optional ``[legs]`` (:func:`pedalpath.design.legs.split_legs`), ``[workout]`` and
+    ``[electrical]`` (:func:`pedalpath.design.workout.split_energy_tables`)."""
     if not isinstance(data, dict):
-        raise DesignError("design: not a table; expected a TOML document")
-    rest = dict(data)
+        raise DesignError("design: not a table; expected a TOML document", field="design")
+    rest, legs, workout, electrical = _split_extras(data, base_dir)
     own = {k: rest.pop(k) for k in OWN_TABLES if k in rest}
     robot = parse_robot_design(rest, base_dir=base_dir, source=source)
     top = Table(own, "")
@@ -247,4 +264,25 @@ def parse_simulation_design(data: dict[str, Any], base_dir: str | os.PathLike[st
     if controller.sample_rate is not None and sim.method != "rk4":
         raise DesignError("controller.sample_rate_hz: a sampled controller needs "
                           "simulation.method = 'rk4'", field="controller.sample_rate_hz")
-    return SimulationDesign(robot, masses, user, controller, order, sim)
+    if legs is not None and legs.mode != "single" and (workout or electrical):
+        key = "workout" if workout is not None else "electrical"
+        raise DesignError(f"{key}: given with legs.mode = {legs.mode!r}; expected a one-leg "
+                          "design (legs.mode = 'single') for a workout or an electrical model",
+                          field=key)
+    return SimulationDesign(robot, masses, user, controller, order, sim, legs, workout,
+                            electrical)
+
+
+def _split_extras(data: dict[str, Any], base_dir: str | os.PathLike[str]
+                  ) -> tuple[dict[str, Any], LegsSpec | None, Workout | None, Electrical | None]:
+    """``data`` without ``[legs]``, ``[workout]``, ``[electrical]``, and those validated."""
+    rest, legs, workout, electrical = dict(data), None, None, None
+    if "legs" in rest:
+        from pedalpath.design.legs import split_legs
+
+        rest, legs = split_legs(rest, base_dir=base_dir)
+    if "workout" in rest or "electrical" in rest:
+        from pedalpath.design.workout import split_energy_tables
+
+        rest, workout, electrical = split_energy_tables(rest)
+    return rest, legs, workout, electrical

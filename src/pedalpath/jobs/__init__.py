@@ -19,7 +19,10 @@ from collections.abc import Callable, Mapping
 from pathlib import Path as FsPath
 from typing import Any, Protocol
 
-from pedalpath.exceptions import DesignError
+from pedalpath.exceptions import Cancelled, DesignError
+
+__all__ = ["FILE_KEYS", "KINDS", "CancelFn", "Cancelled", "Outcome", "ProgressFn", "check_cancel",
+           "load_design", "run", "strip_extra_tables"]
 
 KINDS: tuple[str, ...] = ("synth", "robot_check", "robot_simulate", "robot_faults")
 
@@ -28,10 +31,6 @@ CancelFn = Callable[[], bool]
 
 #: Design keys that name a file on the disk of whoever runs the job.
 FILE_KEYS: tuple[str, ...] = ("csv", "force_table", "file")
-
-
-class Cancelled(RuntimeError):
-    """The job was cancelled (its ``cancel()`` predicate returned true at a stage boundary)."""
 
 
 class Outcome(Protocol):
@@ -90,7 +89,11 @@ def load_design(data: Mapping[str, Any] | str | os.PathLike[str], kind: str, *,
         source = os.fspath(data)
         if base_dir is None:
             base_dir = FsPath(source).resolve().parent
-        data = load_toml(source)
+        try:
+            data = load_toml(source)
+        except DesignError as exc:
+            exc.field = exc.field or "file"
+            raise
     if not isinstance(data, Mapping):
         raise DesignError(f"design: {type(data).__name__}; expected a table (the TOML "
                           "document as a JSON object)", field="design")
@@ -98,22 +101,92 @@ def load_design(data: Mapping[str, Any] | str | os.PathLike[str], kind: str, *,
         _refuse_files(data)
     doc = dict(data)
     bd: str | os.PathLike[str] = base_dir if base_dir is not None else "."
+    try:
+        return _parse(doc, kind, bd, source)
+    except DesignError as exc:
+        if exc.field is None:  # every loading error names its key (the text's first word)
+            exc.field = str(exc).split(":", 1)[0].strip() or "design"
+        raise
+
+
+#: Tables of a simulation design beyond the robot's (:mod:`pedalpath.design.simulate`), and
+#: the fault design's ``[safety]``: a richer design that serves a simpler job.
+_SIMULATION_TABLES = ("masses", "user", "controller", "simulation")
+
+
+#: Tables of the richer designs of other jobs (two legs, workouts, the electrical model): a
+#: simpler job validates each with its own reader, then leaves it out.  (table, module,
+#: reader); the reader of ``legs`` also takes the rest of the document.
+_EXTRA_TABLES = (("legs", "pedalpath.design.legs", "parse_legs"),
+                 ("workout", "pedalpath.design.workout", "parse_workout"),
+                 ("electrical", "pedalpath.design.electrical", "parse_electrical"))
+
+
+def strip_extra_tables(doc: dict[str, Any], bd: str | os.PathLike[str]) -> dict[str, Any]:
+    """``doc`` less the :data:`_EXTRA_TABLES` it has, each validated first (a richer design
+    serves a simpler job).
+
+    Parameters
+    ----------
+    doc : dict
+        The design document (TOML as a dict).
+    bd : path
+        Folder that relative file names in the extra tables resolve against.
+
+    Returns
+    -------
+    dict
+        A copy of ``doc`` without the extra tables.
+    """
+    import importlib
+    import importlib.util
+
+    out = dict(doc)
+    for table, module, reader in _EXTRA_TABLES:
+        if table not in out or importlib.util.find_spec(module) is None:
+            continue
+        data = out.pop(table)
+        parse = getattr(importlib.import_module(module), reader)
+        if table == "legs":
+            parse(data, out, base_dir=bd)
+        else:
+            parse(data, table)
+    return out
+
+
+def _parse(doc: dict[str, Any], kind: str, bd: str | os.PathLike[str], source: str) -> Any:
+    """The design of ``kind`` from the document ``doc``.
+
+    A richer design serves a simpler job: ``robot_check`` on a simulation or fault design
+    validates every table and checks its robot part; ``robot_simulate`` on a fault design
+    runs its simulation under the supervisor of its ``[safety]`` table.
+    """
     if kind == "synth":
         from pedalpath.design.synth import parse_synth_design
 
         return parse_synth_design(doc, base_dir=bd, source=source)
+    def parse_fault_design(*a: Any, **k: Any) -> Any:  # imported only when needed
+        from pedalpath.design.safety import parse_fault_design as parse
+
+        return parse(*a, **k)
+
+    if kind == "robot_check":  # simulate does not drop them: they change what it simulates
+        doc = strip_extra_tables(doc, bd)
+    richer = "safety" in doc or any(k in doc for k in _SIMULATION_TABLES)
     if kind == "robot_check":
         from pedalpath.design.robot import is_programme, parse_robot_design, parse_robot_programme
 
         if is_programme(doc):
             return parse_robot_programme(doc, base_dir=bd, source=source)
+        if richer:
+            return parse_fault_design(doc, base_dir=bd, source=source).simulation.robot
         return parse_robot_design(doc, base_dir=bd, source=source)
-    if kind == "robot_simulate":
+    if kind == "robot_simulate":  # with [safety]: the whole FaultDesign (runs supervised)
         from pedalpath.design.simulate import parse_simulation_design
 
+        if "safety" in doc:
+            return parse_fault_design(doc, base_dir=bd, source=source)
         return parse_simulation_design(doc, base_dir=bd, source=source)
-    from pedalpath.design.safety import parse_fault_design
-
     return parse_fault_design(doc, base_dir=bd, source=source)
 
 

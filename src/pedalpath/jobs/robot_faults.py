@@ -1,28 +1,175 @@
-"""The fault job (DeJong 2011 sec. 3.9): every fault scenario under the safety supervisor."""
-# TEMPORARY SHIM: the implementation still lives in pedalpath.cli.robot_faults.
+"""The fault job (DeJong 2011 sec. 3.9): every fault scenario under the safety supervisor.
+
+:func:`run_faults` prepares the device, reference and user as the simulation job does
+(:func:`pedalpath.jobs.robot_simulate.prepare`), derives the supervisor's ratings and
+thresholds from a nominal probe run (unless the design gives them) and runs the scenarios of
+:func:`pedalpath.robot.faults.standard_scenarios`; a dependent two-leg design (``[legs]``
+mode ``"dependent"``) adds the two-leg scenarios of
+:func:`pedalpath.robot.twoleg_faults.run_two_leg_faults`.  :meth:`FaultsOutcome.to_dict` is
+the ``robot faults --json`` object (SI units named in the keys; each check with its
+``margin`` and ``reason``).
+"""
 
 from __future__ import annotations
 
+import math
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from pedalpath.design.safety import FaultDesign
+from pedalpath.exceptions import DesignError
 from pedalpath.jobs import CancelFn, ProgressFn, check_cancel
+from pedalpath.jobs.robot_simulate import prepare
+from pedalpath.robot.faults import (
+    BOOKS,
+    FaultCase,
+    ScenarioResult,
+    prepare_case,
+    run_all,
+    user_variants,
+)
+from pedalpath.robot.safety import LAYER_TABLE, SafetyLimits
+from pedalpath.robot.user import UserForceShape
+
+__all__ = ["FaultsOutcome", "run", "run_faults", "to_json"]
 
 
 @dataclass(frozen=True)
-class FaultsJobOutcome:
-    outcome: Any
+class FaultsOutcome:
+    """Everything ``robot faults`` reports (SI)."""
+
+    design: FaultDesign
+    case: FaultCase
+    results: tuple[ScenarioResult, ...]
+    seconds: float
+    two_leg_results: tuple[Any, ...] = ()  # TwoLegScenarioResult of a dependent [legs] design
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.results + self.two_leg_results)
 
     def to_dict(self) -> dict[str, Any]:
-        from pedalpath.cli.robot_faults import to_json
+        """The ``robot faults --json`` object (:func:`to_json`)."""
+        return to_json(self)
 
-        return to_json(self.outcome)
+
+def run_faults(design: FaultDesign,
+               progress: Callable[[str], None] | None = None) -> FaultsOutcome:
+    """The library glue: prepare the case, derive the limits, run every scenario."""
+    t0 = time.perf_counter()
+    sd = design.simulation
+    if not sd.user.enabled:
+        raise DesignError("user.enabled: false; expected a user (the fault scenarios switch "
+                          "the user's force: stop, leave, push twice as hard, reverse)",
+                          field="user.enabled")
+    device, jp, ref, user = prepare(sd)
+    shape = sd.user.model if isinstance(sd.user.model, UserForceShape) else None
+    users = user_variants(user, shape=shape, joint_path=jp, center=sd.robot.path.centroid)
+    sf = design.safety
+    case, probe = prepare_case(device, ref, users, sd.controller, desired_path=sd.robot.path,
+                               bounds=sf.bounds, limit_overrides=sf.limit_overrides,
+                               direction=jp.direction,
+                               initial_cadence=sd.simulation.initial_cadence, rate=sf.rate,
+                               feedforward=sf.feedforward, theta3_start=float(jp.theta3[0]))
+    results = run_all(case, probe, duration=sf.duration, progress=progress)
+    two: tuple[Any, ...] = ()
+    legs = design.legs
+    if legs is not None and legs.mode == "dependent":  # the two-leg scenarios (issue 14)
+        from pedalpath.robot.twoleg_faults import run_two_leg_faults
+        from pedalpath.robot.twoleg_faults_eval import design_legs
+
+        left, right, shaft, opts = design_legs(sd, legs)
+        two = run_two_leg_faults(left, right, shaft, duration=sf.duration, progress=progress,
+                                 rate=sf.rate, bounds=sf.bounds, feedforward=sf.feedforward,
+                                 limit_overrides=sf.limit_overrides, **opts)
+    return FaultsOutcome(design, case, results, time.perf_counter() - t0, two)
 
 
-def run(design: Any, *, progress: ProgressFn | None = None,
-        cancel: CancelFn | None = None) -> FaultsJobOutcome:
-    from pedalpath.cli.robot_faults import run_faults
+def _num(x: float) -> float | None:
+    return None if not math.isfinite(x) else float(x)
 
+
+def _limits_json(lim: SafetyLimits) -> dict[str, Any]:
+    return {k: getattr(lim, k) for k in lim.__dataclass_fields__}
+
+
+def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
+    run = r.run
+    step = max(1, int(round(0.05 / float(run.t[1] - run.t[0]))))
+    sl = slice(None, None, step)
+    return {
+        "name": r.scenario.name,
+        "description": r.scenario.description,
+        "passed": r.passed,
+        "checks": [{"name": c.name, "value": _num(c.value), "bound": _num(c.bound),
+                    "passed": c.passed, "margin": _num(c.margin), "reason": c.reason}
+                   for c in r.checks],
+        "max_path_error_mm": _num(r.max_path_error * 1e3),
+        "max_unpowered_path_error_mm": _num(r.max_unpowered_path_error * 1e3),
+        "max_pedal_speed_m_s": _num(r.max_pedal_speed),
+        "peak_torque4_nm": _num(r.peak_torque4),
+        "peak_power4_w": _num(r.peak_power4),
+        "time_to_standstill_s": _num(r.time_to_standstill),
+        "trips": [{"layer": lay.name, "t_s": t} for lay, t in run.trips],
+        "saturated_samples": run.saturations,
+        "energy_books_j": {k: float(v) for k, v in zip(BOOKS, run.books[-1], strict=True)},
+        "stored_energy_change_j": float(run.energy[-1] - run.energy[0]),
+        "balance_residual": run.balance_residual,
+        "flywheel_energy_j": {"t_s": run.t[sl].tolist(),
+                              "energy_j": run.flywheel_energy[sl].tolist()},
+    }
+
+
+#: The control-loop rates of the fault scenarios ``rate_250`` ... ``rate_1000`` [Hz].
+CONTROL_RATES = (250.0, 500.0, 1000.0)
+
+
+def _sampled_gains(case: FaultCase) -> list[dict[str, float]]:
+    """The path controller's gains at each control rate (:func:`pedalpath.robot.faultsim.
+    sampled_gains`: scaled from the design's rate, lowered where the sampled loop would be
+    unstable)."""
+    from pedalpath.robot.faultsim import sampled_gains
+
+    out = []
+    for r in CONTROL_RATES:
+        k, b, c = sampled_gains(case, r)
+        out.append({"rate_hz": r, "stiffness": k, "damping": b, "factor": c})
+    return out
+
+
+def to_json(o: FaultsOutcome) -> dict[str, Any]:
+    """The ``--json`` object."""
+    lim = o.case.limits
+    b = o.case.bounds
+    return {
+        "file": o.design.simulation.robot.source,
+        "passed": o.passed,
+        "limits": _limits_json(lim),
+        "flywheel_time_constant_s": lim.time_constant(
+            o.case.device.differential.flywheel_inertia),
+        "bounds": {"path_error_m": b.path_error, "unpowered_path_error_m":
+                   b.unpowered_path_error, "standstill_time_s": b.standstill_time,
+                   "balance": b.balance},
+        "layers": [{"priority": int(s.layer), "layer": s.layer.name, "trigger": s.trigger,
+                    "threshold": s.threshold, "response": s.response.name,
+                    "latching": s.latching} for s in LAYER_TABLE],
+        "rate_note": o.case.rate_note,
+        "sampled_gains": _sampled_gains(o.case),
+        "scenarios": ([_scenario_json(r) for r in o.results]
+                      + [r.to_json() for r in o.two_leg_results]),
+        "seconds": o.seconds,
+    }
+
+
+def run(design: FaultDesign, *, progress: ProgressFn | None = None,
+        cancel: CancelFn | None = None) -> FaultsOutcome:
+    """Run every fault scenario (the ``pedalpath.jobs`` interface); ``cancel()`` is polled
+    before the probe run and before each scenario."""
+    if not isinstance(design, FaultDesign):
+        raise DesignError(f"design: {type(design).__name__}; expected a fault design "
+                          "(pedalpath.jobs.load_design(..., 'robot_faults'))", field="design")
     check_cancel(cancel, "fault scenarios")
     done = [0]
 
@@ -30,6 +177,17 @@ def run(design: Any, *, progress: ProgressFn | None = None,
         check_cancel(cancel, name)
         done[0] += 1
         if progress is not None:
-            progress(min(1.0, done[0] / 14), name)
+            n = N_SCENARIOS + (N_TWO_LEG_SCENARIOS if getattr(design.legs, "mode", "")
+                               == "dependent" else 0)
+            progress(min(1.0, (done[0] - 1) / n), name)
 
-    return FaultsJobOutcome(run_faults(design, prog))
+    out = run_faults(design, prog)
+    if progress is not None:
+        progress(1.0, "done")
+    return out
+
+
+#: Scenarios of :func:`pedalpath.robot.faults.standard_scenarios` (for the progress fraction).
+N_SCENARIOS = 14
+#: Scenarios of :func:`pedalpath.robot.twoleg_faults.two_leg_scenarios` (dependent [legs]).
+N_TWO_LEG_SCENARIOS = 4

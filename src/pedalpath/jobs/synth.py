@@ -8,7 +8,9 @@ the locus of C, Stage III refinement on the true path error) and returns a
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -17,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pedalpath.design.synth import SynthDesign
+from pedalpath.exceptions import DesignError
 from pedalpath.fourbar.kinematics import FourBar
 from pedalpath.jobs import CancelFn, ProgressFn, check_cancel
 from pedalpath.jobs.synth_json import ADJUSTED, PAPER_TYPE, outcome_json
@@ -37,7 +40,6 @@ class StageErrors:
     e_path_printed: float
 
 
-@dataclass(frozen=True, slots=True)
 @dataclass(frozen=True, slots=True)
 class SynthOutcome:
     """One synthesis run, reduced to what the commands report, in SI.
@@ -76,6 +78,11 @@ class SynthOutcome:
         the Stage II and of the final mechanism.
     min_transmission_angle : float or None
         The constraint mu_min applied [rad] (None: none, the paper's method).
+    bounds : dict
+        The practical bounds applied (beyond the paper), SI: ``l1_max``, ``l4_max``,
+        ``size_max`` [m] (None: no limit; ``size_max`` resolved from the paths when the file
+        gives none), ``d_box`` ``(x_min, x_max, y_min, y_max)`` [m] or None, and ``active``:
+        the names of those active at the final mechanism (Stage III's report).
     """
 
     adjustment: str
@@ -97,11 +104,7 @@ class SynthOutcome:
     stage2_mu: tuple[float, ...] = ()
     final_mu: tuple[float, ...] = ()
     min_transmission_angle: float | None = None
-
-    @property
-    def e_total(self) -> float:
-        """E_Total of the final mechanism [m] (eq. (32))."""
-        return float(sum(e.e_path for e in self.final_errors))
+    bounds: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     design: SynthDesign | None = None
 
@@ -111,7 +114,7 @@ class SynthOutcome:
         return float(sum(e.e_path for e in self.final_errors))
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``pedalpath synth --json`` object (:func:`pedalpath.jobs.synth_json.outcome_json`)."""
+        """The ``pedalpath synth --json`` object (:func:`.synth_json.outcome_json`)."""
         assert self.design is not None
         return outcome_json(self.design, self)
 
@@ -119,7 +122,8 @@ class SynthOutcome:
 #: ``progress(stage, done, total)`` of :func:`pedalpath.fourbar.synthesis.synthesize`.
 StageProgress = Callable[[str, int, int], None]
 
-def run_design(design: SynthDesign, progress: ProgressFn | None = None) -> Outcome:
+
+def run_design(design: SynthDesign, progress: StageProgress | None = None) -> SynthOutcome:
     """Synthesize ``design`` with :func:`pedalpath.fourbar.synthesis.synthesize`.
 
     For ``adjustment = "auto"`` the library tries every type and keeps the one with the
@@ -136,12 +140,48 @@ def run_design(design: SynthDesign, progress: ProgressFn | None = None) -> Outco
     settings = build_settings(design)
     adjustment: Any = ("auto" if design.adjustment == "auto"
                        else synthesis.Adjustment(design.adjustment))
-    res = synthesis.synthesize(
-        design.synthesis_paths(), adjustment, settings, refine=design.stage3.refine,
-        objective="minimax" if design.stage3.objective == "minimax" else "lsq",
-        progress=progress,
-        rng=np.random.default_rng(design.stage3.seed))
-    return _outcome(design, res)
+    try:
+        res = synthesis.synthesize(
+            design.synthesis_paths(), adjustment, settings, refine=design.stage3.refine,
+            objective="minimax" if design.stage3.objective == "minimax" else "lsq",
+            progress=progress)
+    except DesignError as exc:
+        raise _in_file_unit(exc, design) from None
+    resolved = settings.resolve([p.given for p in design.paths])
+    return _outcome(design, res, _bounds(resolved, str(res.stage3_message)))
+
+
+_BOX_M = re.compile(r"x \[(\S+), (\S+)\], y \[(\S+), (\S+)\] m\b")
+_S_MAX_M2 = re.compile(r"\(now (\S+) m\^2\)")
+
+
+def _in_file_unit(exc: DesignError, design: SynthDesign) -> DesignError:
+    """The library's "nothing passed" error with the Stage I box and S_max in the file's
+    length unit (the unit the user writes ``stage1.box`` and ``stage1.s_max`` in)."""
+    msg, u, s = str(exc), design.length_unit, design.scale
+    if u == "m":
+        return exc
+
+    def box(m: re.Match[str]) -> str:
+        x0, x1, y0, y1 = (float(v) / s for v in m.groups())
+        return f"x [{x0:.4g}, {x1:.4g}], y [{y0:.4g}, {y1:.4g}] {u}"
+
+    msg = _BOX_M.sub(box, msg)
+    msg = _S_MAX_M2.sub(lambda m: f"(now {float(m.group(1)) / s**2:.3g} {u}^2)", msg)
+    return DesignError(msg, field=getattr(exc, "field", None))
+
+
+def _bounds(st: Any, stage3_message: str) -> dict[str, Any]:
+    """The practical bounds of the resolved settings ``st`` [m] and those active (the names
+    after "active bounds:" in the Stage III message of the library)."""
+    size = st.size_max if st.size_max is not None and math.isfinite(st.size_max) else None
+    active: tuple[str, ...] = ()
+    if "active bounds: " in stage3_message:
+        tail = stage3_message.split("active bounds: ", 1)[1]
+        active = tuple(a.strip() for a in tail.split(";")[0].split(",") if a.strip())
+    return {"l1_max": st.l1_max, "l4_max": st.l4_max, "size_max": size,
+            "d_box": None if st.d_box is None else tuple(float(v) for v in st.d_box),
+            "active": active}
 
 
 def _stage_errors(e: Any) -> tuple[StageErrors, ...]:
@@ -150,8 +190,9 @@ def _stage_errors(e: Any) -> tuple[StageErrors, ...]:
                      strict=True))
 
 
-def _outcome(design: SynthDesign, res: Any) -> Outcome:
-    """Reduce a :class:`~pedalpath.fourbar.synthesis.SynthesisResult` to an Outcome."""
+def _outcome(design: SynthDesign, res: Any,
+             bounds: dict[str, Any] | None = None) -> SynthOutcome:
+    """Reduce a :class:`~pedalpath.fourbar.synthesis.SynthesisResult` to a SynthOutcome."""
     refined = "stage3" in res.errors
     final = tuple(res.mechanism.fourbars())
     c = res.constraints
@@ -166,7 +207,7 @@ def _outcome(design: SynthDesign, res: Any) -> Outcome:
     loci, circles = _loci_of_c(design, stage2)
     sec = res.seconds
     mu = res.transmission_angle_min
-    return Outcome(
+    return SynthOutcome(
         adjustment=res.adjustment.value, S=float(res.S), f=float(res.f),
         seconds=(float(sec["stage1"]), float(sec["stage2"]),
                  float(sec["stage3"]) if refined else None),
@@ -177,7 +218,8 @@ def _outcome(design: SynthDesign, res: Any) -> Outcome:
         stage3_message=str(res.stage3_message), raw=res,
         stage2_mu=tuple(float(v) for v in mu["stage2"]),
         final_mu=tuple(float(v) for v in mu["stage3" if refined else "stage2"]),
-        min_transmission_angle=design.stage2.min_transmission_angle)
+        min_transmission_angle=design.stage2.min_transmission_angle,
+        bounds=dict(bounds or {}), design=design)
 
 
 def _loci_of_c(design: SynthDesign, fbs: Sequence[FourBar]
@@ -219,3 +261,25 @@ def _loci_of_c(design: SynthDesign, fbs: Sequence[FourBar]
     return tuple(loci), tuple(unique)
 
 
+def run(design: SynthDesign, *, progress: ProgressFn | None = None,
+        cancel: CancelFn | None = None) -> SynthOutcome:
+    """Run the synthesis job (the ``pedalpath.jobs`` interface).
+
+    ``progress(fraction, stage_text)`` follows the stages (Stage I, II, III: a third of the
+    bar each); ``cancel()`` is polled before the job and at every progress report of the
+    library (each Stage I / II batch and each adjustment type of ``auto``, Stage III start and
+    end), raising :class:`~pedalpath.jobs.Cancelled` there.
+    """
+    check_cancel(cancel, "Stage I")
+    order = ("stage1", "stage2", "stage3")
+
+    def bars(stage: str, done: int, total: int) -> None:
+        check_cancel(cancel, stage)
+        if progress is not None:
+            k = order.index(stage) if stage in order else 0
+            progress(min(1.0, (k + (done / total if total else 1.0)) / 3.0), stage)
+
+    out = run_design(design, bars)
+    if progress is not None:
+        progress(1.0, "done")
+    return out

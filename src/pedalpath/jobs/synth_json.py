@@ -12,7 +12,7 @@ if TYPE_CHECKING:
     from pedalpath.fourbar.kinematics import FourBar
     from pedalpath.jobs.synth import StageErrors, SynthOutcome
 
-__all__ = ["ADJUSTED", "PAPER_TYPE", "outcome_json"]
+__all__ = ["ADJUSTED", "PAPER_TYPE", "bounds_json", "outcome_json"]
 
 #: What each adjustment type changes between paths (the printed "adjusted" parameters).
 ADJUSTED: dict[str, tuple[str, ...]] = {
@@ -42,7 +42,7 @@ def _mechanism_json(fbs: Sequence[FourBar], adjustment: str, scale: float,
     return {
         "length_unit": unit,
         "angle_unit": "rad",
-        "adjusted": list(ADJUSTED[adjustment]),
+        "adjusted": list(ADJUSTED[adjustment]) if len(fbs) > 1 else [],  # one path: none
         "A": [_len(fbs[0].A[0], scale), _len(fbs[0].A[1], scale)],
         "paths": [{
             "l1": _len(fb.l1, scale), "l2": _len(fb.l2, scale), "l3": _len(fb.l3, scale),
@@ -94,9 +94,38 @@ def outcome_json(design: SynthDesign, out: SynthOutcome) -> dict[str, Any]:
         "types": [{**t, "S": _finite(t["S"] / s2), "f": _finite(t["f"] / s2),
                    "e_total": _finite(t["e_total"] / s)} for t in out.types],
     }
+    doc["bounds"] = bounds_json(out.bounds, s)
     rec = design.paper_for(out.adjustment)
     doc["paper"] = _paper_json(rec) if rec is not None else None
     return doc
+
+
+def bounds_json(bounds: dict[str, Any], scale: float) -> dict[str, Any]:
+    """The practical bounds (beyond the paper) in the file's unit: ``l1_max``, ``l4_max``,
+    ``size_max`` (null: no limit), ``d_box`` ``[[x_min, x_max], [y_min, y_max]]`` or null, and
+    ``active``, the names of those active at the final mechanism.
+
+    Parameters
+    ----------
+    bounds : dict
+        The library's practical bounds report (SI lengths [m]).
+    scale : float
+        Metres per file length unit [m].
+
+    Returns
+    -------
+    dict
+        The ``bounds`` object of ``synth --json``.
+    """
+    def length(v: Any) -> float | None:
+        return None if v is None else float(v) / scale
+
+    box = bounds.get("d_box")
+    return {"l1_max": length(bounds.get("l1_max")), "l4_max": length(bounds.get("l4_max")),
+            "size_max": length(bounds.get("size_max")),
+            "d_box": None if box is None else [[box[0] / scale, box[1] / scale],
+                                               [box[2] / scale, box[3] / scale]],
+            "active": list(bounds.get("active", ()))}
 
 
 def _finite(v: float) -> float | None:

@@ -2,7 +2,8 @@
 
 Each function takes computed objects (:class:`~pedalpath.robot.simulate.SimulationResult`,
 :class:`~pedalpath.robot.analysis.Analysis`) and returns a matplotlib figure; nothing is
-simulated here.  Labels in cm, rpm and degrees (the edge of the program).
+simulated here.  Labels in the unit of :func:`pedalpath.plots.length_unit` (default cm), rpm and
+degrees (the edge of the program).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from pedalpath.plots import per_metre, unit
 from pedalpath.robot import dynamics as dyn
 from pedalpath.robot.analysis import LOCATIONS, Analysis
 from pedalpath.robot.control import Theta4Reference
@@ -35,6 +37,7 @@ def fig12_torques(result: SimulationResult, device: Device, reference: Theta4Ref
     ``M = [[1, 1], [1, -1]]``), the controller's and the damper's, drawn at the
     reference point on the commanded path; right: the pedal force on the x-z path.
     """
+    k_m = per_metre()  # figure units per metre (pedalpath.plots.length_unit)
     p = dyn.pack_device(device)
     J = dyn.pedal_jacobian(p, result.q)
     Q12 = np.einsum("nji,nj->ni", J, result.user_force)  # J_p^T F
@@ -63,18 +66,18 @@ def fig12_torques(result: SimulationResult, device: Device, reference: Theta4Ref
     ax.legend(fontsize=8, loc="best")
     if path is not None:
         pts = np.asarray(path.evaluate(np.linspace(0, 1, 400)))
-        bx.plot(100 * pts[:, 0], 100 * pts[:, 1], "k-", lw=1, label="desired path")
+        bx.plot(k_m * pts[:, 0], k_m * pts[:, 1], "k-", lw=1, label="desired path")
     ped = result.pedal[sl]
-    bx.plot(100 * ped[:, 0], 100 * ped[:, 1], "c--", lw=1, label="simulated pedal")
+    bx.plot(k_m * ped[:, 0], k_m * ped[:, 1], "c--", lw=1, label="simulated pedal")
     F = result.user_force[k]
     s = 15.0 / max(float(np.linalg.norm(F)), 1e-9)
-    px, pz = 100 * result.pedal[k]
+    px, pz = k_m * result.pedal[k]
     bx.annotate("", xy=(px + s * F[0], pz + s * F[1]), xytext=(px, pz),
                 arrowprops={"arrowstyle": "->", "color": "tab:red", "lw": 2})
     bx.plot([px, px + s * F[0]], [pz, pz + s * F[1]], alpha=0.0)  # autoscale to the arrow
     bx.plot([], [], color="tab:red", lw=2, label=f"user force {np.linalg.norm(F):.0f} N")
-    bx.set_xlabel("x [cm] (user faces -x)")
-    bx.set_ylabel("z [cm]")
+    bx.set_xlabel(f"x [{unit()}] (user faces -x)")
+    bx.set_ylabel(f"z [{unit()}]")
     bx.set_aspect("equal", adjustable="datalim")
     bx.legend(fontsize=8)
     fig.tight_layout()

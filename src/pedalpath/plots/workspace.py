@@ -5,7 +5,8 @@ a :class:`~pedalpath.robot.kinematics.JointPath`, a
 :class:`~pedalpath.robot.workspace.ValidityReport`, an
 :class:`~pedalpath.robot.inertia.ApparentInertia`) and returns a matplotlib
 figure; nothing is computed here beyond sampling the device's own maps.
-Axes are labelled in cm and degrees (the edge of the program).
+Axes are labelled in the unit of :func:`pedalpath.plots.length_unit` (default cm) and
+degrees (the edge of the program).
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from pedalpath.plots import per_metre as _k
+from pedalpath.plots import unit as _u
 from pedalpath.robot.device import Device
 from pedalpath.robot.inertia import ApparentInertia
 from pedalpath.robot.kinematics import JointPath, PathLike
@@ -37,7 +40,6 @@ __all__ = [
     "fig11_apparent_inertia",
 ]
 
-CM = 100.0
 _BCOL = ("tab:blue", "tab:cyan", "tab:red", "tab:orange")
 
 
@@ -52,10 +54,10 @@ def _draw_boundaries(ax: Any, device: Device, only_valid: bool = True) -> None:
         p = b.pedal.copy()
         if only_valid:
             p[~b.within_limits] = np.nan
-        ax.plot(p[:, 0] * CM, p[:, 1] * CM, color=col, lw=1.2, label=b.name)
+        ax.plot(p[:, 0] * _k(), p[:, 1] * _k(), color=col, lw=1.2, label=b.name)
     zlo, zhi = height_limit_lines(device)
     for z in (zlo, zhi):
-        ax.axhline(z * CM, color="0.5", lw=0.8, ls="--")
+        ax.axhline(z * _k(), color="0.5", lw=0.8, ls="--")
 
 
 def _closed(a: np.ndarray) -> np.ndarray:
@@ -67,11 +69,11 @@ def fig6_four_spaces(device: Device, joint_path: JointPath) -> Any:
     plt = _plt()
     jp = joint_path
     fig, ax = plt.subplots(2, 2, figsize=(9, 8))
-    ax[0, 0].plot(_closed(jp.pedal)[:, 0] * CM, _closed(jp.pedal)[:, 1] * CM, "k")
-    ax[0, 0].set(xlabel="x [cm]", ylabel="z [cm]", title="pedal x")
+    ax[0, 0].plot(_closed(jp.pedal)[:, 0] * _k(), _closed(jp.pedal)[:, 1] * _k(), "k")
+    ax[0, 0].set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]", title="pedal x")
     ax[0, 0].set_aspect("equal", adjustable="datalim")
-    ax[0, 1].plot(_closed(jp.d1[:, None])[:, 0] * CM, _closed(jp.d2[:, None])[:, 0] * CM, "k")
-    ax[0, 1].set(xlabel="d1 [cm]", ylabel="d2 [cm]", title="sliders d12")
+    ax[0, 1].plot(_closed(jp.d1[:, None])[:, 0] * _k(), _closed(jp.d2[:, None])[:, 0] * _k(), "k")
+    ax[0, 1].set(xlabel=f"d1 [{_u()}]", ylabel=f"d2 [{_u()}]", title="sliders d12")
     ax[1, 0].plot(np.degrees(jp.theta1), np.degrees(jp.theta2), "k")
     ax[1, 0].set(xlabel="theta1 [deg]", ylabel="theta2 [deg]", title="cranks theta12")
     ax[1, 1].plot(np.degrees(jp.theta3), np.degrees(jp.theta4), "k")
@@ -92,8 +94,9 @@ def fig7_constant_phase(
     fig, ax = plt.subplots(1, ph.size, figsize=(4 * ph.size, 4), squeeze=False)
     for a, p in zip(ax[0], ph, strict=True):
         xy = constant_phase_path(device, float(p))
-        a.plot(_closed(xy)[:, 0] * CM, _closed(xy)[:, 1] * CM, "k")
-        a.set(xlabel="x [cm]", ylabel="z [cm]", title=f"phase = {math.degrees(p):.0f} deg")
+        a.plot(_closed(xy)[:, 0] * _k(), _closed(xy)[:, 1] * _k(), "k")
+        a.set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]",
+              title=f"phase = {math.degrees(p):.0f} deg")
         a.set_aspect("equal", adjustable="datalim")
         a.grid(alpha=0.3)
     fig.suptitle("Constant-phase paths (DeJong et al. 2011, Fig. 7)")
@@ -107,20 +110,21 @@ def fig8_phases(device: Device, joint_path: JointPath | None, path: PathLike | N
     fig, ax = plt.subplots(1, 2, figsize=(11, 5))
     fam = constant_phase_paths(device, np.linspace(0.0, math.pi, 13))
     for xy in fam:
-        ax[0].plot(_closed(xy)[:, 0] * CM, _closed(xy)[:, 1] * CM, color="0.6", lw=0.7)
+        ax[0].plot(_closed(xy)[:, 0] * _k(), _closed(xy)[:, 1] * _k(), color="0.6", lw=0.7)
     _draw_boundaries(ax[0], device)
-    ax[0].set(xlabel="x [cm]", ylabel="z [cm]", title="(a) constant-phase paths, 0 to 180 deg")
+    ax[0].set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]",
+              title="(a) constant-phase paths, 0 to 180 deg")
     ax[0].set_aspect("equal", adjustable="datalim")
     if joint_path is not None:
         jp = joint_path
-        sc = ax[1].scatter(jp.pedal[:, 0] * CM, jp.pedal[:, 1] * CM, c=np.degrees(jp.phase), s=6,
-                           cmap="viridis")
+        sc = ax[1].scatter(jp.pedal[:, 0] * _k(), jp.pedal[:, 1] * _k(),
+                           c=np.degrees(jp.phase), s=6, cmap="viridis")
         fig.colorbar(sc, ax=ax[1], label="phase theta1 - theta2 [deg]")
     elif path is not None:
         xy = path.evaluate(np.linspace(0.0, 1.0, 400))
-        ax[1].plot(xy[:, 0] * CM, xy[:, 1] * CM, "k")
+        ax[1].plot(xy[:, 0] * _k(), xy[:, 1] * _k(), "k")
     _draw_boundaries(ax[1], device)
-    ax[1].set(xlabel="x [cm]", ylabel="z [cm]", title="(b) desired path and its phase")
+    ax[1].set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]", title="(b) desired path and its phase")
     ax[1].set_aspect("equal", adjustable="datalim")
     fig.suptitle("Phases for paths (DeJong et al. 2011, Fig. 8)")
     fig.tight_layout()
@@ -133,11 +137,11 @@ def fig9_singularity_boundaries(device: Device) -> Any:
     fig, ax = plt.subplots(1, 2, figsize=(10, 4.5))
     bs = singularity_boundaries(device)
     for a, b in zip(ax, bs[:2], strict=True):
-        a.plot(b.pedal[:, 0] * CM, b.pedal[:, 1] * CM, color="0.7", lw=1, label="whole locus")
+        a.plot(b.pedal[:, 0] * _k(), b.pedal[:, 1] * _k(), color="0.7", lw=1, label="whole locus")
         p = b.pedal.copy()
         p[~b.within_limits] = np.nan
-        a.plot(p[:, 0] * CM, p[:, 1] * CM, "tab:red", lw=2, label="within height limits")
-        a.set(xlabel="x [cm]", ylabel="z [cm]",
+        a.plot(p[:, 0] * _k(), p[:, 1] * _k(), "tab:red", lw=2, label="within height limits")
+        a.set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]",
               title=f"{b.name}: theta1 = {math.degrees(b.theta_fixed):.0f} deg")
         a.set_aspect("equal", adjustable="datalim")
         a.legend(fontsize=7)
@@ -153,12 +157,12 @@ def fig10_workspace(device: Device, path: PathLike, report: ValidityReport) -> A
     fig, ax = plt.subplots(figsize=(7, 5.5))
     _draw_boundaries(ax, device)
     xy = path.evaluate(np.linspace(0.0, 1.0, 600))
-    ax.plot(xy[:, 0] * CM, xy[:, 1] * CM, "k", lw=2, label="desired path")
+    ax.plot(xy[:, 0] * _k(), xy[:, 1] * _k(), "k", lw=2, label="desired path")
     if report.joint_path is not None:
         pc = pedal_at_contacts(device, report.joint_path)
-        ax.plot(pc[:, 0] * CM, pc[:, 1] * CM, "ko", mfc="w", label="contacts")
+        ax.plot(pc[:, 0] * _k(), pc[:, 1] * _k(), "ko", mfc="w", label="contacts")
     verdict = "valid" if report.valid else "INVALID: " + ", ".join(sorted(set(report.codes)))
-    ax.set(xlabel="x [cm]", ylabel="z [cm]", title=f"Workspace and path ({verdict})")
+    ax.set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]", title=f"Workspace and path ({verdict})")
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=7, loc="best")
     ax.grid(alpha=0.3)

@@ -1,0 +1,91 @@
+"""The text report of ``pedalpath robot check`` for one path (shared with programmes)."""
+
+from __future__ import annotations
+
+import math
+from typing import TextIO
+
+from pedalpath.design.robot import path_bounds
+from pedalpath.jobs.check_one import CheckOutcome
+from pedalpath.robot.workspace import contact_labels
+
+__all__ = ["fourier_met", "print_check", "print_report"]
+
+
+def fourier_met(o: CheckOutcome) -> bool:
+    """The Fourier model meets ``check.fourier_tol`` (True when there is no model: an invalid
+    path, reported as such)."""
+    return o.fourier is None or o.fourier.max_path_error <= o.design.check.fourier_tol
+
+
+def print_check(o: CheckOutcome, out: TextIO) -> None:
+    d = o.design
+    u, s = d.length_unit, 1.0 / d.scale
+    dev = o.device
+    w = out.write
+    head = f"pedalpath robot check: {d.source or '(design)'}"
+    w(head + (f"  {d.title}" if d.title else "") + "\n")
+    xlo, xhi, zlo, zhi = path_bounds(d.path)
+    w(f"path {d.path.name!r}: {(xhi - xlo) * s:.1f} x {(zhi - zlo) * s:.1f} {u} "
+      f"(x {xlo * s:.1f}..{xhi * s:.1f}, z {zlo * s:.1f}..{zhi * s:.1f} {u})\n")
+    if dev is None:
+        w("device: no crank arms can be dimensioned for this path (DeJong sec. 5.4.1)\n")
+        print_report(o, out)
+        return
+    how = ("dimensioned for the path (DeJong sec. 5.4.1: strokes = slider ranges)"
+           if o.dimensions else "as given")
+    w(f"device, {how}:\n")
+    pg = dev.pantograph
+    hz = pg.height_limits()
+    w(f"  pantograph: A-frame links {pg.link_length * s:.2f} {u}, ratio {pg.ratio:g}, pedal height"
+      f" limits {(dev.rail_z + hz[0]) * s:.2f}..{(dev.rail_z + hz[1]) * s:.2f} {u}\n")
+    for i, c in enumerate((dev.crank1, dev.crank2), start=1):
+        lo, hi = c.stroke(dev.rail_z)
+        w(f"  crank {i}: radius {c.radius * s:.2f} {u}, rod {c.rod_length * s:.2f} {u} "
+          f"(L/r {c.rod_length / c.radius:.2f}), pivot ({c.pivot[0] * s:.2f}, {c.pivot[1] * s:.2f})"
+          f" {u}, side {c.side:+d}, stroke {lo * s:.2f}..{hi * s:.2f} {u}\n")
+    print_report(o, out)
+
+
+def print_report(o: CheckOutcome, out: TextIO) -> None:
+    """Validity, contacts, Fourier model, apparent inertia and time of one path."""
+    d = o.design
+    dev = o.device
+    w = out.write
+    r = o.report
+    w(f"validity: {'VALID' if r.valid else 'INVALID'}\n")
+    for p in r.problems:
+        w(f"  - {p}\n")
+    if r.joint_path is not None and dev is not None:
+        for name, t3 in zip(contact_labels(dev), r.boundary_contacts_theta3, strict=True):
+            w(f"  contact {name}: theta3 = {math.degrees(t3):.1f} deg\n")
+        i, j = r.closest_contacts
+        names = contact_labels(dev)
+        w(f"  closest contacts: {math.degrees(r.min_contact_separation):.1f} deg of theta3 apart "
+          f"({names[i]} / {names[j]})\n")
+        w(f"  phase theta1 - theta2 varies over {math.degrees(r.phase_range):.1f} deg\n")
+    if o.torus is not None:
+        w(f"  (theta1, theta2) torus where the A-frame cannot assemble: "
+          f"{100 * o.torus.outside_limits:.1f} %\n")
+    if o.fourier is not None:
+        w(f"Fourier model theta4 = f(theta3) (DeJong sec. 5.5), tolerance "
+          f"{d.check.fourier_tol * 1e3:.2f} mm:\n")
+        w("  order  coefs  max path error [mm]  max pointwise error [mm]\n")
+        for t in o.fourier_table:
+            w(f"  {t.order:5d}  {t.n_coefficients:5d}  {t.max_path_error * 1e3:19.4f}  "
+              f"{t.max_pointwise_error * 1e3:24.4f}\n")
+        ok = o.fourier.max_path_error <= d.check.fourier_tol
+        w(f"  chosen: order {o.fourier.order} ({o.fourier.n_coefficients} coefficients), "
+          f"{o.fourier.max_path_error * 1e3:.4f} mm"
+          + ("" if ok else f" (tolerance NOT met: raise check.fourier_max_order, now "
+                           f"{d.check.fourier_max_order}, or check.fourier_tol)") + "\n")
+        by = {t.order: t for t in o.fourier_table}
+        if 1 in by and 3 in by:
+            w(f"  DeJong's 'three-term' series: 3 coefficients (order 1) "
+              f"{by[1].max_path_error * 1e3:.3f} mm; 3 harmonics (order 3) "
+              f"{by[3].max_path_error * 1e3:.3f} mm\n")
+    if o.inertia is not None:
+        a = o.inertia
+        w(f"apparent inertia m_app/I3 (DeJong eq. (4)): min {a.minimum:.1f}, max {a.maximum:.1f}, "
+          f"mean {a.mean:.1f} 1/m^2; equivalent gear ratio {a.gear_ratio:.2f}\n")
+    w(f"time: {o.seconds * 1e3:.1f} ms\n")

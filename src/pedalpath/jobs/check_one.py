@@ -1,0 +1,206 @@
+"""The single-path robot check (DeJong 2011 sec. 4-5): validity, dimensions, Fourier model.
+
+:func:`run_check` dimensions the crank arms when the design gives no device
+(:func:`pedalpath.robot.dimensioning.dimension_device`), checks the path
+(:func:`pedalpath.robot.workspace.check_path`, sec. 5.4.1), fits the theta34 Fourier model
+(sec. 5.5) and the apparent inertia (eq. (4)); :meth:`CheckOutcome.to_dict` is the
+``robot check --json`` object (lengths in the file's length unit, angles in degrees, pedal
+errors in mm).
+
+A path the crank arms cannot be dimensioned for (a slider reversing more than once, a pedal
+out of the A-frame's reach or height limits, no common crank axis, arms longer than
+``dimensioning.max_length``) is a property of the path, not bad input: the outcome is a
+negative verdict (``valid`` false, the reason in ``problems`` with a code from
+:data:`DIMENSIONING_CODES`, no device), while malformed settings still raise
+:class:`~pedalpath.exceptions.DesignError`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from pedalpath.design.robot import RobotDesign
+from pedalpath.exceptions import DesignError
+from pedalpath.robot.device import Device
+from pedalpath.robot.dimensioning import DeviceDimensions, dimension_device
+from pedalpath.robot.fourier import FourierOrderError, Theta4Fourier, choose_order
+from pedalpath.robot.inertia import ApparentInertia, apparent_inertia
+from pedalpath.robot.workspace import (
+    TorusReach,
+    ValidityReport,
+    check_path,
+    contact_labels,
+    torus_reach,
+)
+
+__all__ = ["DIMENSIONING_CODES", "CheckOutcome", "run_check", "to_json"]
+
+#: Problem codes of a path the crank arms cannot be dimensioned for (DeJong sec. 5.4.1), by a
+#: phrase of :func:`~pedalpath.robot.dimensioning.dimension_device`'s message; the first
+#: three are the codes :func:`~pedalpath.robot.workspace.check_path` uses for the same cause.
+DIMENSIONING_CODES: tuple[tuple[str, str], ...] = (
+    ("out of the pantograph's reach", "unreachable"),
+    ("height limits", "height_limit"),
+    ("reverses", "reversal"),
+    ("does not move", "no_slider_motion"),
+    ("no common crank axis", "no_common_axis"),
+    ("max_length", "too_large"),
+)
+
+
+@dataclass(frozen=True)
+class CheckOutcome:
+    """Everything ``robot check`` reports, in SI.
+
+    Attributes
+    ----------
+    design : RobotDesign
+    device : Device or None
+        The given or dimensioned device; None when no crank arms fit the path (then
+        ``report`` says why, ``valid`` is false).
+    dimensions : DeviceDimensions or None
+        Set when the crank arms were dimensioned.
+    report : ValidityReport
+    fourier : Theta4Fourier or None
+        The chosen model (None for an invalid path).
+    fourier_table : tuple of FourierOrderError
+    inertia : ApparentInertia or None
+    torus : TorusReach or None
+        None without a device.
+    seconds : float
+        Wall time of the computation [s].
+    """
+
+    design: RobotDesign
+    device: Device | None
+    dimensions: DeviceDimensions | None
+    report: ValidityReport
+    fourier: Theta4Fourier | None
+    fourier_table: tuple[FourierOrderError, ...]
+    inertia: ApparentInertia | None
+    torus: TorusReach | None
+    seconds: float
+
+    @property
+    def valid(self) -> bool:
+        """The path is valid on the device (sec. 5.4.1)."""
+        return bool(self.report.valid)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``robot check --json`` object (:func:`to_json`)."""
+        return to_json(self)
+
+
+def run_check(design: RobotDesign) -> CheckOutcome:
+    """Dimension (if needed), check, model and measure one design (the library glue)."""
+    t0 = time.perf_counter()
+    dims = None
+    if design.device is None:
+        design.bounds.validate()  # malformed settings stay errors (exit 2)
+        design.pantograph.validate("pantograph")
+        try:
+            dims = dimension_device(design.path, design.pantograph, rail_z=design.rail_z,
+                                    bounds=design.bounds, differential=design.differential,
+                                    n=design.check.samples)
+        except DesignError as exc:  # the path: no crank arms can make it
+            return _undimensionable(design, str(exc), time.perf_counter() - t0)
+        device = dims.device
+    else:
+        device = design.device
+    c = design.check
+    rep = check_path(device, design.path, c.samples, contact_tol=c.contact_tol,
+                     min_separation=c.min_contact_separation, direction=c.direction)
+    model: Theta4Fourier | None = None
+    table: tuple[FourierOrderError, ...] = ()
+    inertia: ApparentInertia | None = None
+    if rep.joint_path is not None:
+        model, table = choose_order(device, design.path, c.fourier_tol,
+                                    max_order=c.fourier_max_order, joint_path=rep.joint_path)
+        inertia = apparent_inertia(rep.joint_path, device.differential.flywheel_inertia)
+    torus = torus_reach(device)
+    return CheckOutcome(design, device, dims, rep, model, table, inertia, torus,
+                        time.perf_counter() - t0)
+
+
+def _undimensionable(design: RobotDesign, message: str, seconds: float) -> CheckOutcome:
+    """The negative verdict on a path no crank arms can be dimensioned for."""
+    code = next((c for phrase, c in DIMENSIONING_CODES if phrase in message),
+                "not_dimensionable")
+    z = np.asarray(design.path.points, dtype=float)[:, 1]
+    nan4 = np.full(4, np.nan)
+    rep = ValidityReport(False, (message,), (code,), nan4, nan4.copy(), math.nan, (),
+                         np.full((2, 2), np.nan), (float(z.min()), float(z.max())),
+                         (math.nan, math.nan), math.nan, None)
+    return CheckOutcome(design, None, None, rep, None, (), None, None, seconds)
+
+
+def _num(x: float) -> float | None:
+    return None if not math.isfinite(x) else float(x)
+
+
+def _dimensions(o: CheckOutcome) -> dict[str, Any] | None:
+    s = 1.0 / o.design.scale
+    dev = o.device
+    if dev is None:
+        return None
+    out: dict[str, Any] = {"length_unit": o.design.length_unit,
+                           "dimensioned": o.dimensions is not None, "rail_z": dev.rail_z * s}
+    for name, c in (("crank1", dev.crank1), ("crank2", dev.crank2)):
+        lo, hi = c.stroke(dev.rail_z)
+        out[name] = {"radius": c.radius * s, "rod_length": c.rod_length * s,
+                     "pivot": [c.pivot[0] * s, c.pivot[1] * s], "side": c.side,
+                     "rod_ratio": c.rod_length / c.radius, "stroke": [lo * s, hi * s]}
+    pg = dev.pantograph
+    zlo, zhi = pg.height_limits()
+    out["pantograph"] = {"link_length": pg.link_length * s, "ratio": pg.ratio,
+                         "separation_limits": [v * s for v in pg.separation_limits()],
+                         "height_limits": [(dev.rail_z + zlo) * s, (dev.rail_z + zhi) * s]}
+    return out
+
+
+def to_json(o: CheckOutcome) -> dict[str, Any]:
+    """The ``--json`` object (see the module docstring for units)."""
+    r = o.report
+    table = [{"order": t.order, "n_coefficients": t.n_coefficients,
+              "max_pedal_error_mm": _num(t.max_path_error * 1e3),
+              "max_pointwise_error_mm": _num(t.max_pointwise_error * 1e3)} for t in o.fourier_table]
+    by = {t.order: t for t in o.fourier_table}
+    three = {"three_coefficients_order_1_mm": _num(by[1].max_path_error * 1e3) if 1 in by else None,
+             "three_harmonics_order_3_mm": _num(by[3].max_path_error * 1e3) if 3 in by else None}
+    fourier = {
+        "order": o.fourier.order if o.fourier else None,
+        "n_coefficients": o.fourier.n_coefficients if o.fourier else None,
+        "max_pedal_error_mm": _num(o.fourier.max_path_error * 1e3) if o.fourier else None,
+        "tolerance_mm": o.design.check.fourier_tol * 1e3,
+        "meets_tolerance": bool(
+            o.fourier and o.fourier.max_path_error <= o.design.check.fourier_tol),
+        "coefficients_rad": o.fourier.coefficients.tolist() if o.fourier else None,
+        "three_term": three,
+        "by_order": table,
+    }
+    ai = o.inertia
+    return {
+        "file": o.design.source,
+        "title": o.design.title,
+        "valid": bool(r.valid),
+        "problems": list(r.problems),
+        "codes": list(r.codes),
+        "boundary_contacts": list(contact_labels(o.device)) if o.device is not None else [],
+        "boundary_contacts_theta3_deg": [_num(math.degrees(v)) for v in r.boundary_contacts_theta3],
+        "min_contact_separation_deg": _num(math.degrees(r.min_contact_separation)),
+        "phase_range_deg": _num(math.degrees(r.phase_range)),
+        "stroke_gaps_mm": (r.stroke_gaps * 1e3).tolist(),
+        "dimensions": _dimensions(o),
+        "torus_unreachable_fraction": o.torus.outside_limits if o.torus else None,
+        "fourier": fourier,
+        "apparent_inertia_ratio": (
+            {"min": ai.minimum, "max": ai.maximum, "mean": ai.mean, "gear_ratio": ai.gear_ratio,
+             "unit": "1/m^2"} if ai else {"min": None, "max": None, "mean": None,
+                                          "gear_ratio": None, "unit": "1/m^2"}),
+        "seconds": o.seconds,
+    }

@@ -1,0 +1,172 @@
+"""The robot check of a workout programme (``[[programme]]``; DeJong 2011 sec. 5.4.1).
+
+The programme is dimensioned as a whole
+(:func:`pedalpath.robot.dimensioning.dimension_programme`: "offline actuating the lengths of
+three of the four Crank Arm links"), then every path gets the full single-path check
+(:func:`pedalpath.jobs.check_one.run_check`) on its adjusted device, the path placed fore-aft
+by its ``shift_x`` (:func:`run_programme`).  :meth:`ProgrammeOutcome.to_dict`:
+``{"programme": true, "device": {shared part}, "paths": [{single-path object, "setting":
+{...}}, ...], "valid": all valid, "seconds"}``.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from pedalpath.design.robot import RobotProgramme
+from pedalpath.exceptions import DesignError
+from pedalpath.jobs.check_one import CheckOutcome, run_check, to_json
+from pedalpath.robot.dimensioning import (
+    DeviceDimensions,
+    ProgrammeDimensions,
+    device_size,
+    dimension_programme,
+)
+
+__all__ = ["ProgrammeOutcome", "fixed_values", "path_folders", "path_setting",
+           "programme_to_json", "run_programme"]
+
+
+@dataclass(frozen=True)
+class ProgrammeOutcome:
+    """What ``robot check`` reports for a programme file (``[[programme]]``), in SI.
+
+    Attributes
+    ----------
+    programme : RobotProgramme
+    dimensions : ProgrammeDimensions
+        The shared device and the per-path settings
+        (:func:`pedalpath.robot.dimensioning.dimension_programme`).
+    paths : tuple of CheckOutcome
+        The full single-path check of each path on its adjusted device, the path placed
+        fore-aft by its ``shift_x``; ``paths[k].design.path`` is that placed path.
+    seconds : float
+        Wall time of the whole computation [s].
+    """
+
+    programme: RobotProgramme
+    dimensions: ProgrammeDimensions
+    paths: tuple[CheckOutcome, ...]
+    seconds: float
+
+    @property
+    def valid(self) -> bool:
+        """Every path valid on its adjusted device."""
+        return all(o.report.valid for o in self.paths)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``robot check --json`` object of a programme (:func:`programme_to_json`)."""
+        return programme_to_json(self)
+
+
+def _renamed(exc: DesignError) -> DesignError:
+    """``dimension_programme`` names path ``k`` ``paths[k]``; the file calls it
+    ``programme[k]``."""
+    f, msg = exc.field or "", str(exc)
+    if not f.startswith("paths["):
+        return exc
+    new = "programme" + f[len("paths"):]
+    return DesignError(msg.replace(f, new, 1), field=new)
+
+
+def run_programme(prog: RobotProgramme, *,
+                  each: Callable[[int, int], None] | None = None) -> ProgrammeOutcome:
+    """Dimension a programme (DeJong 2011 sec. 5.4.1, offline link adjustment), then run
+    :func:`pedalpath.jobs.check_one.run_check` on every path with its adjusted device.
+
+    ``each(k, n)`` is called before path ``k`` of ``n`` is checked (a job's progress and
+    cancel point).
+
+    Raises
+    ------
+    DesignError
+        A path the pantograph cannot reach or a slider that reverses (naming
+        ``programme[k]``), or bounds no single device meets (naming the
+        ``dimensioning`` key).
+    """
+    t0 = time.perf_counter()
+    try:
+        dims = dimension_programme(prog.paths, prog.pantograph, rail_z=prog.rail_z,
+                                   bounds=prog.bounds, allow_shift=prog.allow_shift,
+                                   differential=prog.differential, n=prog.check.samples)
+    except DesignError as exc:
+        raise _renamed(exc) from None
+    outs = []
+    for st in dims.settings:
+        if each is not None:
+            each(st.index, len(dims.settings))
+        dev = st.device
+        o = run_check(prog.design_for(st.index, dev, st.shift_x))
+        ranges = np.array([c.stroke(dev.rail_z) for c in (dev.crank1, dev.crank2)])
+        ratios = np.array([c.rod_length / c.radius for c in (dev.crank1, dev.crank2)])
+        outs.append(replace(o, dimensions=DeviceDimensions(dev, ranges, ratios,
+                                                           device_size(dev))))
+    return ProgrammeOutcome(prog, dims, tuple(outs), time.perf_counter() - t0)
+
+
+def fixed_values(po: ProgrammeOutcome) -> dict[str, Any]:
+    s = 1.0 / po.programme.scale
+    d0 = po.dimensions.settings[0].device
+    vals: dict[str, Any] = {"crank_axis": [po.dimensions.pivot[0] * s,
+                                           po.dimensions.pivot[1] * s]}
+    for name in po.dimensions.fixed:
+        if "." in name:  # "crank1.rod_length"; "crank axis" is the pivot above
+            arm, attr = name.split(".")
+            vals[name] = getattr(getattr(d0, arm), attr) * s
+    return vals
+
+
+def path_setting(po: ProgrammeOutcome, k: int) -> dict[str, Any]:
+    s = 1.0 / po.programme.scale
+    st = po.dimensions.settings[k]
+    dev = st.device
+    return {"index": k, "name": po.programme.path_name(k),
+            "crank1_radius": st.crank1_radius * s, "crank1_rod_length": st.crank1_rod * s,
+            "crank2_radius": st.crank2_radius * s, "crank2_rod_length": st.crank2_rod * s,
+            "shift_x": st.shift_x * s,
+            "rod_ratios": [dev.crank1.rod_length / dev.crank1.radius,
+                           dev.crank2.rod_length / dev.crank2.radius],
+            "size": device_size(dev) * s}
+
+
+def programme_to_json(po: ProgrammeOutcome) -> dict[str, Any]:
+    """The ``--json`` object of a programme: the shared device, one single-path object
+    (:func:`pedalpath.jobs.check_one.to_json`) per path with its ``setting``, ``valid``
+    (all paths) and ``seconds``."""
+    p = po.programme
+    s = 1.0 / p.scale
+    pg, diff = p.pantograph, p.differential
+    zlo, zhi = pg.height_limits()
+    device = {
+        "length_unit": p.length_unit, "rail_z": p.rail_z * s,
+        "crank_axis": [po.dimensions.pivot[0] * s, po.dimensions.pivot[1] * s],
+        "sides": list(p.bounds.sides), "allow_shift": p.allow_shift,
+        "fixed": fixed_values(po), "adjusted": list(po.dimensions.adjusted),
+        "pantograph": {"link_length": pg.link_length * s, "ratio": pg.ratio,
+                       "separation_limits": [v * s for v in pg.separation_limits()],
+                       "height_limits": [(p.rail_z + zlo) * s, (p.rail_z + zhi) * s]},
+        "differential": {"flywheel_inertia": diff.flywheel_inertia, "damping": diff.damping},
+    }
+    paths = [{**to_json(o), "setting": path_setting(po, k)} for k, o in enumerate(po.paths)]
+    return {"programme": True, "file": p.source, "title": p.title, "device": device,
+            "paths": paths, "valid": po.valid, "seconds": po.seconds}
+
+
+def path_folders(prog: RobotProgramme) -> list[str]:
+    """One folder name per path: the slug of its name (``[a-z0-9-]``), made unique with a
+    ``-K`` suffix (K = path number, from 1); ``path-K`` for a nameless path."""
+    out: list[str] = []
+    for k, path in enumerate(prog.paths):
+        slug = re.sub(r"[^a-z0-9]+", "-", path.name.lower()).strip("-") or f"path-{k + 1}"
+        if slug in out:
+            slug = f"{slug}-{k + 1}"
+        while slug in out:
+            slug += "-"
+        out.append(slug)
+    return out
