@@ -1,0 +1,109 @@
+"""Every public function of the documented API documents its parameters (numpydoc).
+
+The API reference (docs/reference/api.rst) renders the numpydoc docstrings of
+``pedalpath.paths``, ``shapes``, ``geometry``, ``fourbar``, ``robot`` and the job layer.
+numpydoc's own validator checks each public function for the codes in :data:`CHECKS`:
+every parameter documented (PR01), none documented that does not exist (PR02), and a
+docstring at all (GL08).  ``docs/api_known_gaps.txt`` lists the functions that failed when
+this test was written (a ratchet: a new function must pass; remove a line once fixed;
+``python tests/test_docs_api.py --update`` rewrites the list from the current code).
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import pathlib
+import pkgutil
+
+import pytest
+
+numpydoc_validate = pytest.importorskip("numpydoc.validate")
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PACKAGES = ("pedalpath.paths", "pedalpath.shapes", "pedalpath.geometry", "pedalpath.fourbar",
+            "pedalpath.robot", "pedalpath.jobs")
+CHECKS = {"PR01", "PR02", "GL08"}
+KNOWN = ROOT / "docs" / "api_known_gaps.txt"
+
+
+def public_functions() -> list[str]:
+    """Dotted names of the functions defined (not imported) in the public modules."""
+    modules = []
+    for name in PACKAGES:
+        mod = importlib.import_module(name)
+        modules.append(mod)
+        if hasattr(mod, "__path__"):
+            for info in pkgutil.walk_packages(mod.__path__, name + "."):
+                if not any(p.startswith("_") for p in info.name.split(".")):
+                    modules.append(importlib.import_module(info.name))
+    out = []
+    for mod in modules:
+        for key, value in vars(mod).items():
+            if (not key.startswith("_") and inspect.isfunction(value)
+                    and value.__module__ == mod.__name__):
+                out.append(f"{mod.__name__}.{key}")
+    return sorted(set(out))
+
+
+def offenders() -> dict[str, list[str]]:
+    bad: dict[str, list[str]] = {}
+    for name in public_functions():
+        errors = [f"{c}: {m}" for c, m in numpydoc_validate.validate(name)["errors"]
+                  if c in CHECKS]
+        if errors:
+            bad[name] = errors
+    return bad
+
+
+def known() -> set[str]:
+    return {line.split("#")[0].strip() for line in KNOWN.read_text().splitlines()
+            if line.split("#")[0].strip()}
+
+
+def test_the_api_is_found() -> None:
+    names = public_functions()
+    assert len(names) > 150
+    for n in ("pedalpath.robot.workspace.check_path", "pedalpath.jobs.load_design",
+              "pedalpath.fourbar.synthesis.synthesize",
+              "pedalpath.geometry.circle.fit_circle_algebraic"):
+        assert n in names
+
+
+def test_every_public_function_documents_its_parameters() -> None:
+    bad = offenders()
+    new = {k: v for k, v in bad.items() if k not in known()}
+    assert new == {}, "public functions whose parameters are not documented (numpydoc)"
+
+
+def test_the_check_flags_an_undocumented_parameter() -> None:
+    from numpydoc.docscrape import get_doc_object
+
+    from pedalpath.robot.workspace import check_path
+
+    def codes(obj: object) -> set[str]:
+        return {c for c, _ in numpydoc_validate.validate(obj)["errors"]} & CHECKS
+
+    assert codes("pedalpath.robot.workspace.check_path") == set()
+
+    def check_path_copy(device, path, extra=0):  # type: ignore[no-untyped-def]
+        return check_path(device, path)
+
+    check_path_copy.__doc__ = check_path.__doc__  # documents neither `extra` nor fewer
+    assert "PR01" in codes(get_doc_object(check_path_copy))
+
+
+def write_known_gaps() -> int:
+    """Rewrite docs/api_known_gaps.txt from the current offenders (``--update``)."""
+    bad = offenders()
+    head = [line for line in KNOWN.read_text().splitlines() if line.startswith("#")]
+    body = [f"{name}  # " + "; ".join(errs)[:100] for name, errs in sorted(bad.items())]
+    KNOWN.write_text("\n".join(head + body) + "\n")
+    return len(bad)
+
+
+if __name__ == "__main__":  # python tests/test_docs_api.py --update
+    import sys
+
+    if sys.argv[1:] == ["--update"]:
+        print(f"{write_known_gaps()} functions in {KNOWN.relative_to(ROOT)}")
