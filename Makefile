@@ -28,8 +28,13 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy src
 
-# the suite runs in parallel, one worker per core (pytest-xdist)
-test: lint typecheck
+# the suite runs in parallel, one worker per core (pytest-xdist); while ruff and mypy run, the
+# numba kernels are compiled once into their on-disk cache (pedalpath._warmup), so the parallel
+# workers load them instead of each compiling them
+test: $(STAMP)
+	$(BIN)/python -m pedalpath._warmup 2> .warmup.log & warm=$$!; \
+	$(BIN)/ruff check src tests benchmarks && $(BIN)/mypy src; status=$$?; \
+	wait $$warm; cat .warmup.log; [ $$status -eq 0 ] || exit $$status; \
 	$(BIN)/python -m pytest -n auto
 
 # the Sphinx site into docs/_build/html (warnings are errors)
@@ -41,4 +46,4 @@ bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) report build src/*.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) report build src/*.egg-info .pytest_cache .mypy_cache .ruff_cache .warmup.log docs/_build docs/auto_examples docs/gen_modules docs/api/generated
