@@ -35,7 +35,7 @@ test: $(STAMP)
 	$(BIN)/python -m pedalpath._warmup 2> .warmup.log & warm=$$!; \
 	$(BIN)/ruff check src tests benchmarks && $(BIN)/mypy src; status=$$?; \
 	wait $$warm; cat .warmup.log; [ $$status -eq 0 ] || exit $$status; \
-	$(BIN)/python -m pytest -n auto
+	$(BIN)/python -m pytest -n auto --dist worksteal
 
 # the Sphinx site into docs/_build/html (warnings are errors)
 docs: $(STAMP)

@@ -266,8 +266,14 @@ def test_cli_json_and_exit_codes(tmp_path, capsys):
     src = open("examples/dejong_section6.toml").read()
     good = tmp_path / "d.toml"
     good.write_text(src + "\n[safety]\nduration_s = 3.0\n")
-    assert _cli(["faults", str(good), "--json"]) == 0
+    # one run gives the JSON and the figures (the fault job is the costly part of this test)
+    folder = tmp_path / "out"
+    assert _cli(["faults", str(good), "--json", "--out", str(folder)]) == 0
     out = json.loads(capsys.readouterr().out)
+    names = {p.name for p in folder.iterdir()}
+    assert {"faults.json", "faults_summary.png", "faults_summary.svg", "fault_estop.png",
+            "fault_estop.svg"} <= names
+    assert json.loads((folder / "faults.json").read_text())["passed"] is True
     assert out["passed"] and len(out["scenarios"]) == 13
     s = {d["name"]: d for d in out["scenarios"]}
     assert s["estop"]["trips"][0]["layer"] == "ESTOP"
@@ -288,24 +294,14 @@ def test_cli_json_and_exit_codes(tmp_path, capsys):
                 assert c["margin"] == pytest.approx((c["bound"] - c["value"]) / c["bound"])
                 assert (c["margin"] >= 0) == c["passed"]
     strict = tmp_path / "s.toml"
-    strict.write_text(src + "\n[safety]\nduration_s = 3.0\npath_error_bound_mm = 0.01\n")
-    assert _cli(["faults", str(strict), "--json"]) == 1
-    capsys.readouterr()
+    strict.write_text(src + "\n[safety]\nduration_s = 2.0\npath_error_bound_mm = 0.01\n")
+    assert _cli(["faults", str(strict)]) == 1  # the text report, with its verdicts
+    text = capsys.readouterr().out
+    assert "FAIL" in text and "0/13 scenarios pass" in text
     bad = tmp_path / "b.toml"
     bad.write_text(src + "\n[safety]\nhold_torque_3 = 5.0\n")
     with pytest.raises(DesignError, match="safety.hold_torque_3: unknown key"):
         _cli(["faults", str(bad)])
-
-
-def test_cli_writes_figures(tmp_path, capsys):
-    d = tmp_path / "d.toml"
-    d.write_text(open("examples/dejong_section6.toml").read() + "\n[safety]\nduration_s = 2.0\n")
-    out = tmp_path / "out"
-    assert _cli(["faults", str(d), "--out", str(out)]) == 0
-    names = {p.name for p in out.iterdir()}
-    assert {"faults.json", "faults_summary.png", "faults_summary.svg", "fault_estop.png",
-            "fault_estop.svg"} <= names
-    assert "PASS" in capsys.readouterr().out
 
 
 def test_reverse_layer_catches_a_user_starting_backwards(prepared):
