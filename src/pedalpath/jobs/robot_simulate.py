@@ -28,10 +28,10 @@ from pedalpath.exceptions import DesignError
 from pedalpath.jobs import CancelFn, ProgressFn, check_cancel
 from pedalpath.robot.analysis import PAPER_SECTION_6_2, Analysis, analyze
 from pedalpath.robot.control import Theta4Reference
-from pedalpath.robot.device import CrankArm, Device
+from pedalpath.robot.device import Device
 from pedalpath.robot.kinematics import JointPath
 from pedalpath.robot.simulate import SimulationResult, simulate
-from pedalpath.robot.user import UserForce, fit_user_force
+from pedalpath.robot.user import UserForce
 from pedalpath.units import RPM
 
 if TYPE_CHECKING:
@@ -73,61 +73,25 @@ class SimulationOutcome:
         return to_json(self)
 
 
-def _with_masses(device: Device, design: SimulationDesign) -> Device:
-    m = design.masses
-    if m is None:
-        return device
-
-    def one(c: CrankArm) -> CrankArm:
-        ci = m.crank_inertia if m.crank_inertia is not None else m.crank_mass * c.radius**2 / 12
-        ri = m.rod_inertia if m.rod_inertia is not None else m.rod_mass * c.rod_length**2 / 12
-        return replace(c, crank_mass=m.crank_mass, rod_mass=m.rod_mass,
-                       slider_mass=m.slider_mass, crank_inertia=ci, rod_inertia=ri)
-
-    return replace(device, crank1=one(device.crank1), crank2=one(device.crank2)).validate()
-
-
 def prepare(design: SimulationDesign) -> tuple[Device, JointPath, Theta4Reference, UserForce]:
-    """Device (dimensioned if needed, with masses), joint path, reference and user force."""
-    from pedalpath.robot.dimensioning import dimension_device
-    from pedalpath.robot.fourier import choose_order, fit_theta4_fourier
-    from pedalpath.robot.workspace import check_path
+    """Device (dimensioned if needed, with masses), joint path, reference and user force.
 
-    rd = design.robot
-    if rd.device is None:
-        device = dimension_device(rd.path, rd.pantograph, rail_z=rd.rail_z, bounds=rd.bounds,
-                                  differential=rd.differential, n=rd.check.samples).device
-    else:
-        device = rd.device
-    device = _with_masses(device, design)
-    c = rd.check
-    rep = check_path(device, rd.path, c.samples, contact_tol=c.contact_tol,
-                     min_separation=c.min_contact_separation, direction=c.direction)
-    if rep.joint_path is None or not rep.valid:
-        raise DesignError("path: not valid on this device (" + "; ".join(rep.problems)
-                          + "); expected a valid path (see `pedalpath robot check`)",
-                          field="path")
-    jp = rep.joint_path
-    if design.reference_order is None:
-        model, _ = choose_order(device, rd.path, c.fourier_tol, max_order=c.fourier_max_order,
-                                joint_path=jp)
-    else:
-        model = fit_theta4_fourier(device, jp, design.reference_order)
-    ref = model.reference()
-    us = design.user
-    if not us.enabled:
-        return device, jp, ref, UserForce.zero()
-    b = device.differential.damping
-    cadence = us.cadence
-    if us.power is not None and cadence is None:
-        if b <= 0:
-            raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
-                              "gives no cadence; expected user.cadence_rpm",
-                              field="user.cadence_rpm")
-        cadence = math.sqrt(us.power / b)  # b w^2 = P
-    user = fit_user_force(us.model, jp.theta3, jp.pedal, rd.path.centroid, n_terms=us.n_terms,
-                          power=us.power, cadence=cadence)
-    return device, jp, ref, user
+    The one implementation is :func:`pedalpath.robot.workout_case.prepare_case` (core only, so
+    the workout and two-leg code use it too).
+
+    Parameters
+    ----------
+    design : SimulationDesign
+        A ``robot simulate`` design.
+
+    Returns
+    -------
+    tuple
+        ``(device, joint_path, reference, user)``.
+    """
+    from pedalpath.robot.workout_case import prepare_case
+
+    return prepare_case(design)
 
 
 def run_simulation(design: SimulationDesign,

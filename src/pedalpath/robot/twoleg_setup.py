@@ -28,10 +28,11 @@ from typing import Any
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.analysis import Analysis
 from pedalpath.robot.control import PathController, Projection, Theta4Reference
-from pedalpath.robot.device import CrankArm, Device
+from pedalpath.robot.device import Device
 from pedalpath.robot.kinematics import JointPath
 from pedalpath.robot.simulate import SimulationResult
 from pedalpath.robot.user import UserForce, UserForceShape, fit_user_force
+from pedalpath.robot.workout_case import with_masses
 
 MODES = ("single", "dependent", "independent")
 
@@ -96,21 +97,6 @@ class LegOutcome:
     shaft_energy_per_cycle: float | None
 
 
-def _with_masses(device: Device, masses: Any) -> Device:
-    if masses is None:
-        return device
-
-    def one(c: CrankArm) -> CrankArm:
-        ci = masses.crank_inertia if masses.crank_inertia is not None else (
-            masses.crank_mass * c.radius**2 / 12)
-        ri = masses.rod_inertia if masses.rod_inertia is not None else (
-            masses.rod_mass * c.rod_length**2 / 12)
-        return replace(c, crank_mass=masses.crank_mass, rod_mass=masses.rod_mass,
-                       slider_mass=masses.slider_mass, crank_inertia=ci, rod_inertia=ri)
-
-    return replace(device, crank1=one(device.crank1), crank2=one(device.crank2)).validate()
-
-
 def prepare_leg(design: Any, spec: LegSpec, side: str) -> tuple[Device, JointPath,
                                                                  Theta4Reference, Any]:
     """Device (dimensioned for the leg's path when the design gives none), joint path,
@@ -138,7 +124,7 @@ def prepare_leg(design: Any, spec: LegSpec, side: str) -> tuple[Device, JointPat
                                   where=where).device
     else:
         device = rd.device
-    device = _with_masses(device, design.masses)
+    device = with_masses(device, design.masses)
     c = rd.check
     rep = check_path(device, path, c.samples, contact_tol=c.contact_tol,
                      min_separation=c.min_contact_separation, direction=c.direction)

@@ -1,10 +1,11 @@
 """The simulation case of a design: device, joint path, theta4 reference and user force.
 
-The same glue as ``pedalpath.jobs.robot_simulate.prepare`` (DeJong 2011 sec. 5.4-6.1:
+The one implementation of the simulation glue (``pedalpath.jobs.robot_simulate.prepare``
+calls it; DeJong 2011 sec. 5.4-6.1:
 dimension the crank arms if needed, add the link masses, check the path, fit the theta34
 reference of sec. 5.5 and the user force of sec. 6.1), written against the core only so
-that :func:`pedalpath.robot.workout_energy.run_workout` needs no job layer; a test checks
-that both give the same case.  The design is duck-typed (a
+that :func:`pedalpath.robot.workout_energy.run_workout` and the two-leg set-up need no job
+layer.  The design is duck-typed (a
 ``pedalpath.design.simulate.SimulationDesign``).
 
 References
@@ -28,7 +29,21 @@ from pedalpath.robot.user import UserForce, fit_user_force
 Case = tuple[Device, JointPath, Theta4Reference, UserForce]
 
 
-def _with_masses(device: Device, masses: Any) -> Device:
+def with_masses(device: Device, masses: Any) -> Device:
+    """``device`` with the ``[masses]`` settings on both crank arms (slender bars by default).
+
+    Parameters
+    ----------
+    device : Device
+        The device.
+    masses : Any
+        A ``MassSettings`` (crank, rod, slider masses [kg], optional inertias [kg m^2]) or None.
+
+    Returns
+    -------
+    Device
+        The device with the masses (``device`` itself for None).
+    """
     if masses is None:
         return device
     m = masses
@@ -65,7 +80,7 @@ def prepare_case(design: Any) -> Case:
                                   differential=rd.differential, n=rd.check.samples).device
     else:
         device = rd.device
-    device = _with_masses(device, design.masses)
+    device = with_masses(device, design.masses)
     c = rd.check
     rep = check_path(device, rd.path, c.samples, contact_tol=c.contact_tol,
                      min_separation=c.min_contact_separation, direction=c.direction)
