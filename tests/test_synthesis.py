@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import CubicSpline
 
+from _mechanisms import random_adjustable
 from pedalpath.exceptions import DesignError
 from pedalpath.fourbar import stage1 as s1
 from pedalpath.fourbar import stage2 as s2
@@ -135,37 +136,9 @@ def test_vilas_sec51_example1_accuracy_stage2_and_stage3() -> None:
 
 
 # ------------------------------------------------------------------- round trips, six types
-def _crank_rocker_ok(l1: float, l2: float, l3: float, l4: float, margin: float) -> bool:
-    links = [l1, l3, l4]
-    return l2 < min(links) - margin and l2 + max(links) < sum(links) - max(links) - margin
-
-
 def _random_adjustable(rng: np.random.Generator, adj: Adjustment, m: int) -> Mechanism:
-    while True:
-        l1, l3, l4 = rng.uniform(0.32, 0.5), rng.uniform(0.32, 0.5), rng.uniform(0.3, 0.45)
-        l2, l5 = 0.1, rng.uniform(0.25, 0.45)
-        beta, delta = rng.uniform(0.2, 1.2), rng.uniform(-0.4, 0.4)
-        scale = np.linspace(1.0, 1.0 + 0.12 * (m - 1), m)
-        L1, L2, L3, L4, L5 = (np.full(m, v) for v in (l1, l2, l3, l4, l5))
-        BETA, DELTA = np.full(m, beta), np.full(m, delta)
-        if adj is Adjustment.CRANK_LENGTH:
-            L2 = l2 * scale
-        elif adj is Adjustment.L5_LENGTH:
-            L5 = l5 * scale
-        elif adj is Adjustment.ROCKER_PIVOT:
-            L1, DELTA = l1 * scale, delta + 0.6 * (scale - 1)
-        elif adj is Adjustment.ROCKER_LENGTH:
-            L4 = l4 * scale
-        elif adj is Adjustment.COUPLER_LENGTH:
-            L3 = l3 * scale
-        else:
-            BETA = beta + 2.0 * (scale - 1)
-        if all(_crank_rocker_ok(L1[i], L2[i], L3[i], L4[i], 0.04) for i in range(m)):
-            break
-    A = np.zeros(2)
-    D = np.c_[L1 * np.cos(DELTA), L1 * np.sin(DELTA)]
-    return Mechanism(adj, A, L1, L2, L3, L4, L5, BETA, np.mod(DELTA, 2 * np.pi), D,
-                     np.full(m, 1.0))
+    return random_adjustable(rng, adj, m, l1=(0.32, 0.5), l3=(0.32, 0.5), l4=(0.3, 0.45),
+                             l5=(0.25, 0.45), beta=(0.2, 1.2))
 
 
 def _trace_points(mech: Mechanism, n: int) -> np.ndarray:

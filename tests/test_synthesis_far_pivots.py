@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _mechanisms import random_adjustable
 from pedalpath.exceptions import DesignError
 from pedalpath.fourbar import stage3 as s3
 from pedalpath.fourbar.settings import SynthesisSettings
@@ -19,39 +20,11 @@ from pedalpath.fourbar.synthesis import Adjustment, Mechanism, synthesize
 A_TRUE = np.array([0.3, -0.2])
 
 
-def _crank_rocker(l1: float, l2: float, l3: float, l4: float, margin: float) -> bool:
-    links = [l1, l3, l4]
-    return l2 < min(links) - margin and l2 + max(links) < sum(links) - max(links) - margin
-
-
 def far_mechanism(seed: int, adj: Adjustment, m: int = 3) -> Mechanism:
     """A random Grashof crank-rocker of type ``adj`` with a long coupler arm l5, so that the
     crank pivot A lies far from the paths its coupler point traces [m]."""
-    rng = np.random.default_rng(seed)
-    while True:
-        l1, l3, l4 = rng.uniform(0.5, 0.7), rng.uniform(0.5, 0.7), rng.uniform(0.45, 0.6)
-        l2, l5 = 0.1, rng.uniform(0.7, 0.85)
-        beta, delta = rng.uniform(0.1, 0.5), rng.uniform(-0.4, 0.4)
-        scale = np.linspace(1.0, 1.0 + 0.12 * (m - 1), m)
-        L1, L2, L3, L4, L5 = (np.full(m, v) for v in (l1, l2, l3, l4, l5))
-        BETA, DELTA = np.full(m, beta), np.full(m, delta)
-        if adj is Adjustment.CRANK_LENGTH:
-            L2 = l2 * scale
-        elif adj is Adjustment.L5_LENGTH:
-            L5 = l5 * scale
-        elif adj is Adjustment.ROCKER_PIVOT:
-            L1, DELTA = l1 * scale, delta + 0.6 * (scale - 1)
-        elif adj is Adjustment.ROCKER_LENGTH:
-            L4 = l4 * scale
-        elif adj is Adjustment.COUPLER_LENGTH:
-            L3 = l3 * scale
-        else:
-            BETA = beta + 2.0 * (scale - 1)
-        if all(_crank_rocker(L1[i], L2[i], L3[i], L4[i], 0.04) for i in range(m)):
-            break
-    D = A_TRUE + np.c_[L1 * np.cos(DELTA), L1 * np.sin(DELTA)]
-    return Mechanism(adj, A_TRUE.copy(), L1, L2, L3, L4, L5, BETA, np.mod(DELTA, 2 * np.pi), D,
-                     np.ones(m))
+    return random_adjustable(np.random.default_rng(seed), adj, m, l1=(0.5, 0.7), l3=(0.5, 0.7),
+                             l4=(0.45, 0.6), l5=(0.7, 0.85), beta=(0.1, 0.5), A=A_TRUE)
 
 
 def traced(mech: Mechanism, n: int = 60) -> np.ndarray:
