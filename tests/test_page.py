@@ -64,7 +64,16 @@ def server_url() -> Iterator[str]:
 
 
 def _drag(page, index: int, dx: float, dy: float) -> None:
-    box = page.get_by_test_id("path-point").nth(index).bounding_box()
+    # the editor redraws its points after each check answer: wait until point ``index`` is
+    # attached and laid out again before reading where it is
+    point = page.get_by_test_id("path-point").nth(index)
+    box = None
+    for _ in range(50):
+        point.wait_for(state="visible", timeout=10_000)
+        box = point.bounding_box()
+        if box is not None:
+            break
+        page.wait_for_timeout(100)
     assert box is not None
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(x, y)
