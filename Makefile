@@ -13,7 +13,7 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[dev,docs]'
+	$(BIN)/python -m pip install --quiet --no-compile -e '.[dev,docs]'
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -27,13 +27,8 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy src
 
-# the suite runs in parallel, one worker per core (pytest-xdist); while ruff and mypy run, the
-# numba kernels are compiled once into their on-disk cache (pedalpath._warmup), so the parallel
-# workers load them instead of each compiling them
-test: $(STAMP)
-	$(BIN)/python -m pedalpath._warmup 2> .warmup.log & warm=$$!; \
-	$(BIN)/ruff check src tests benchmarks && $(BIN)/mypy src; status=$$?; \
-	wait $$warm; cat .warmup.log; [ $$status -eq 0 ] || exit $$status; \
+# the suite runs in parallel, one worker per core (pytest-xdist)
+test: lint typecheck
 	$(BIN)/python -m pytest -n auto --dist worksteal
 
 # the Sphinx site into docs/_build/html (warnings are errors)
@@ -45,4 +40,4 @@ bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) report build src/*.egg-info .pytest_cache .mypy_cache .ruff_cache .warmup.log docs/_build docs/auto_examples docs/gen_modules docs/api/generated
+	rm -rf $(VENV) report build src/*.egg-info .pytest_cache .mypy_cache .ruff_cache docs/_build docs/auto_examples docs/gen_modules docs/api/generated
