@@ -35,7 +35,7 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -49,6 +49,7 @@ from pedalpath.robot.control import Theta4Reference
 from pedalpath.robot.faultcase import FaultCase, Scenario
 from pedalpath.robot.postprocess import commanded_path_error, desired_path_error, energy
 from pedalpath.robot.safety import Layer, Mode, Reading, initial_state, supervise
+from pedalpath.robot.safety_types import evolve
 
 FloatArray = NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -241,7 +242,7 @@ def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float
         m1, m2, e1, e2 = enc.read(t, x, drop)
         c3t, c4t, reading = _control(p, ctl, enc.ref, usr, x, (m1, m2, e1, e2),
                                      case.feedforward and case.controller.enabled)
-        reading = replace(reading, t=t, sensor_ok=not drop, power_ok=power_ok, estop=estop)
+        reading = evolve(reading, t=t, sensor_ok=not drop, power_ok=power_ok, estop=estop)
         dec, st = supervise(lim, st, reading, c3t, c4t, 0.5 * (e1 - e2), b_nom)
         t3a, t4a = (dec.tau3, dec.tau4) if power_ok else (0.0, 0.0)
         if dec.brake3 and cmd[8] == 0.0:

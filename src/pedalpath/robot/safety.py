@@ -66,10 +66,9 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 from pedalpath.exceptions import DesignError
-from pedalpath.robot.safety_types import _SPEC
+from pedalpath.robot.safety_types import _SPEC, evolve
 from pedalpath.robot.safety_types import LAYER_TABLE as LAYER_TABLE
 from pedalpath.robot.safety_types import Decision as Decision
 from pedalpath.robot.safety_types import Layer as Layer
@@ -172,21 +171,23 @@ def _user_stopped(limits: SafetyLimits, s: SupervisorState, r: Reading) -> bool:
     return elapsed > late and work / elapsed < limits.min_user_power
 
 
-def _cycle_books(limits: SafetyLimits, s: SupervisorState, r: Reading) -> SupervisorState:
-    """Accumulate the user's work over the current turn of theta3; close it at 2 pi."""
+def _cycle_books(limits: SafetyLimits, s: SupervisorState, r: Reading,
+                 ) -> tuple[float, tuple[float, float, float, float, float]]:
+    """Accumulate the user's work over the current turn of theta3; close it at 2 pi.
+
+    Returns the new ``(cycle_power, _cyc)`` of the state."""
     if math.isnan(r.theta3):
-        return s
+        return s.cycle_power, s._cyc
     th0, t0, work, period, p_prev = s._cyc
     if math.isnan(th0):
         first = 2.0 * math.pi / max(abs(r.omega3), 1e-3)  # expected length of the first turn
-        return replace(s, _cyc=(r.theta3, r.t, 0.0, first, r.user_power))
+        return s.cycle_power, (r.theta3, r.t, 0.0, first, r.user_power)
     work += 0.5 * (p_prev + r.user_power) * (r.t - s._ema_t)  # trapezoid over the sample
     if limits.direction * (r.theta3 - th0) >= 2.0 * math.pi:
         span = r.t - t0
-        return replace(s, cycle_power=work / span if span > 0 else math.nan,
-                       _cyc=(th0 + limits.direction * 2.0 * math.pi, r.t, 0.0, span,
-                             r.user_power))
-    return replace(s, _cyc=(th0, t0, work, period, r.user_power))
+        return (work / span if span > 0 else math.nan,
+                (th0 + limits.direction * 2.0 * math.pi, r.t, 0.0, span, r.user_power))
+    return s.cycle_power, (th0, t0, work, period, r.user_power)
 
 
 def supervise(limits: SafetyLimits, state: SupervisorState, reading: Reading,
@@ -218,7 +219,7 @@ def supervise(limits: SafetyLimits, state: SupervisorState, reading: Reading,
     # latch every stop trigger (nothing restarts by itself; ISO 13850)
     new = [lay for lay in active if _SPEC[lay].latching and lay not in s.tripped]
     if new:
-        s = replace(s, tripped=s.tripped + tuple(new), trip_times=s.trip_times
+        s = evolve(s, tripped=s.tripped + tuple(new), trip_times=s.trip_times
                     + tuple(r.t for _ in new))
     return _respond(limits, s, r, active, tau3, tau4, omega4, nominal_damping)
 
@@ -226,25 +227,25 @@ def supervise(limits: SafetyLimits, state: SupervisorState, reading: Reading,
 def _remember(limits: SafetyLimits, s: SupervisorState, r: Reading, tau3: float, tau4: float,
               omega4: float) -> SupervisorState:
     """The supervisor's memories updated to ``r``: start time, cycle books, the user-power
-    EMA (time constant ``power_window``), last force and sensor times, saturation start."""
+    EMA (time constant ``power_window``), last force and sensor times, saturation start
+    (one new state per sample)."""
     if math.isnan(s.t0):
-        s = replace(s, t0=r.t, last_force_time=r.t, last_sensor_time=r.t,
-                    power_ema=r.user_power, _ema_t=r.t)
-    s = _cycle_books(limits, s, r)
+        s = evolve(s, t0=r.t, last_force_time=r.t, last_sensor_time=r.t,
+                   power_ema=r.user_power, _ema_t=r.t)
+    cycle_power, cyc = _cycle_books(limits, s, r)
     dt = r.t - s._ema_t
     a = 1.0 - math.exp(-dt / limits.power_window) if dt > 0 else 0.0
     ema = s.power_ema + a * (r.user_power - s.power_ema)
-    s = replace(s, power_ema=ema, _ema_t=r.t,
-                last_force_time=r.t if r.pedal_force >= limits.min_pedal_force
-                else s.last_force_time,
-                last_sensor_time=r.t if r.sensor_ok else s.last_sensor_time)
-    _u3, _u4, _clip = saturate(limits, tau3, tau4, r.omega3, omega4)
-    four = abs(_u4 - tau4) > 0.0
+    since = s.saturated_since
     if s.mode is Mode.RUN:
-        since = (s.saturated_since if not math.isnan(s.saturated_since) else r.t) if four \
-            else math.nan
-        s = replace(s, saturated_since=since)
-    return s
+        _u3, _u4, _clip = saturate(limits, tau3, tau4, r.omega3, omega4)
+        four = abs(_u4 - tau4) > 0.0
+        since = (since if not math.isnan(since) else r.t) if four else math.nan
+    return evolve(s, power_ema=ema, _ema_t=r.t, cycle_power=cycle_power, _cyc=cyc,
+                  last_force_time=r.t if r.pedal_force >= limits.min_pedal_force
+                  else s.last_force_time,
+                  last_sensor_time=r.t if r.sensor_ok else s.last_sensor_time,
+                  saturated_since=since)
 
 
 def _respond(limits: SafetyLimits, s: SupervisorState, r: Reading, active: list[Layer],
@@ -253,33 +254,33 @@ def _respond(limits: SafetyLimits, s: SupervisorState, r: Reading, active: list[
     """The actuator commands of the latched response (cut power, lock, brake or run)."""
     resp = s.response
     if resp >= Response.BRAKE and math.isnan(s.stop_time):
-        s = replace(s, stop_time=r.t)
+        s = evolve(s, stop_time=r.t)
     if resp == Response.CUT_POWER:
         if math.isnan(s.cut_time):
-            s = replace(s, cut_time=r.t)
+            s = evolve(s, cut_time=r.t)
         engaged = r.t - s.cut_time >= limits.brake_delay - 1e-9  # spring-applied brakes
         dec = Decision(0.0, 0.0, limits.damping_max, engaged, engaged, Mode.UNPOWERED,
                        tuple(active), False)
-        return dec, replace(s, mode=Mode.UNPOWERED)
+        return dec, evolve(s, mode=Mode.UNPOWERED)
     if resp == Response.LOCK:
         if math.isnan(s.cut_time):
-            s = replace(s, cut_time=r.t)  # brake coils released now
+            s = evolve(s, cut_time=r.t)  # brake coils released now
         if r.t - s.cut_time >= limits.brake_delay - 1e-9:
             dec = Decision(0.0, 0.0, limits.damping_max, True, True, Mode.HOLD, tuple(active),
                            False)
-            return dec, replace(s, mode=Mode.HOLD)
+            return dec, evolve(s, mode=Mode.HOLD)
         return _braking(limits, s, r, active, tau3, tau4, omega4)
     if resp == Response.BRAKE:
         if s.mode is Mode.HOLD or abs(r.omega3) < limits.hold_speed:
             dec = Decision(0.0, 0.0, limits.damping_max, True, True, Mode.HOLD, tuple(active),
                            False)
-            return dec, replace(s, mode=Mode.HOLD)
+            return dec, evolve(s, mode=Mode.HOLD)
         return _braking(limits, s, r, active, tau3, tau4, omega4)
     t3, t4, clip = saturate(limits, tau3, tau4, r.omega3, omega4)
     if clip and Layer.ACTUATOR_LIMIT not in active:
         active.append(Layer.ACTUATOR_LIMIT)
     dec = Decision(t3, t4, nominal_damping, False, False, Mode.RUN, tuple(active), clip)
-    return dec, replace(s, mode=Mode.RUN, saturations=s.saturations + int(clip))
+    return dec, evolve(s, mode=Mode.RUN, saturations=s.saturations + int(clip))
 
 
 def _braking(limits: SafetyLimits, s: SupervisorState, r: Reading, active: list[Layer],
@@ -289,7 +290,7 @@ def _braking(limits: SafetyLimits, s: SupervisorState, r: Reading, active: list[
     t3, t4, clip = saturate(limits, tau3, tau4, r.omega3, omega4)
     dec = Decision(t3, t4, limits.damping_max, False, False, Mode.BRAKING, tuple(active),
                    clip)
-    return dec, replace(s, mode=Mode.BRAKING, saturations=s.saturations + int(clip))
+    return dec, evolve(s, mode=Mode.BRAKING, saturations=s.saturations + int(clip))
 
 
 def reset(state: SupervisorState, reading: Reading, limits: SafetyLimits) -> SupervisorState:

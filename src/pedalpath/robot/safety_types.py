@@ -6,8 +6,11 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
+from typing import Any, TypeVar
 
 from pedalpath.exceptions import DesignError
+
+_T = TypeVar("_T")
 
 
 class Layer(enum.IntEnum):
@@ -298,3 +301,22 @@ class Decision:
     mode: Mode
     active: tuple[Layer, ...]
     saturated: bool
+
+
+def evolve(obj: _T, **changes: Any) -> _T:
+    """A copy of the frozen slots dataclass ``obj`` with ``changes`` applied.
+
+    ``dataclasses.replace`` without its per-call field introspection and ``__init__``
+    (the supervisor makes several per control sample: 500,000 calls, 7.5 of 18 s of a fault
+    job, went to ``replace``).  Only for classes without ``__post_init__`` (:class:`Reading`,
+    :class:`SupervisorState`); an unknown name raises ``TypeError`` as ``replace`` does.
+    """
+    cls = type(obj)
+    names = cls.__slots__  # type: ignore[attr-defined]
+    for k in changes:
+        if k not in names:
+            raise TypeError(f"{cls.__name__} has no field {k!r}")
+    new = object.__new__(cls)
+    for name in names:
+        object.__setattr__(new, name, changes[name] if name in changes else getattr(obj, name))
+    return new
