@@ -12,8 +12,15 @@ STAMP  := $(VENV)/.installed
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
+# uv (from PyPI, into the venv) downloads in parallel: ~35 s on a fresh clone where pip took
+# 75-115 s; pip does the install where uv cannot be had.  Byte-compiled at install (and src/
+# after it): with PYTHONDONTWRITEBYTECODE set, as on this project's machines, an uncompiled
+# venv costs every new process ~3.5 s more to import scipy, matplotlib, numba and distributed
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[dev,docs]'
+	( $(BIN)/python -m pip install --quiet uv \
+	  && $(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev,docs]' ) \
+	|| $(BIN)/python -m pip install --quiet -e '.[dev,docs]'
+	$(BIN)/python -m compileall -q src
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -36,7 +43,8 @@ docs: $(STAMP)
 	$(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
 
 bench: $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[dev,bench]'
+	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev,bench]' \
+	|| $(BIN)/python -m pip install --quiet -e '.[dev,bench]'
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:

@@ -19,23 +19,32 @@ examples/sweep_users.toml on the section 6 machine, full 16-cycle runs):
   ``total_seconds`` of its --json);
 * the 2-worker speed-up inferred for 2 idle cores from the utilisations (the wall-time
   ratio on a shared machine measures the other work as much as the sweep);
-* the projection to 1,000,000 samples on 100 cores from these figures (assumption printed).
+* the projection to 1,000,000 samples on 100 cores from these figures (assumption printed);
+* the machine's own 2-process scaling (:func:`machine_scaling`, a pure-Python loop), the
+  ceiling the 2-worker speed-up is compared with.
 
 Run: ``.venv/bin/python benchmarks/bench_sweep.py [--check N] [--simulate N] [--repeat R]``.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
-import pathlib
-import time
-from typing import Any
 
-from pedalpath.sweep import load_sweep, samples
-from pedalpath.sweep.engine import _Feeder, _run_dask, connect
-from pedalpath.sweep.sampling import iter_ids
-from pedalpath.sweep.worker import make_payload, run_batch
+# one BLAS thread, as in every Dask worker (distributed's pre-spawn environment): a serial
+# round with a multi-threaded BLAS ran the robot check on both cores and made the Dask
+# "overhead" 14 ms a sample instead of 3
+for _v in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import argparse  # noqa: E402 - the BLAS threads are set before numpy loads
+import pathlib  # noqa: E402
+import time  # noqa: E402
+from typing import Any  # noqa: E402
+
+from pedalpath.sweep import load_sweep, samples  # noqa: E402
+from pedalpath.sweep.engine import _Feeder, _run_dask, connect  # noqa: E402
+from pedalpath.sweep.sampling import iter_ids  # noqa: E402
+from pedalpath.sweep.worker import make_payload, run_batch  # noqa: E402
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 CASES = {"robot_check": "sweep_paths.toml", "robot_simulate": "sweep_users.toml"}
@@ -92,13 +101,45 @@ def dask(payload: dict[str, Any], todo: Todo, workers: int, repeat: int) -> dict
     return best
 
 
+def _spin(n: int) -> float:
+    """Seconds a fixed pure-Python loop takes in this process (the machine's reference)."""
+    t0 = time.perf_counter()
+    acc = 0
+    for i in range(n):
+        acc += i
+    return time.perf_counter() - t0
+
+
+def machine_scaling(n: int = 8_000_000, repeat: int = 3) -> float:
+    """Throughput of the reference loop in 2 processes at once over 1 process alone.
+
+    The ceiling of any 2-worker speed-up on this machine in this run: two "cores" of a
+    virtual machine may share a physical core or be busy with other tenants (2.1 s alone,
+    2.5 and 3.4 s side by side was seen here).
+    """
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        pool.map(_spin, [1000, 1000])  # both started
+        best = 0.0
+        for _ in range(repeat):
+            one = pool.apply(_spin, (n,))
+            two = max(pool.map(_spin, [n, n], chunksize=1))
+            best = max(best, 2 * one / two)
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", type=int, default=96, help="robot check samples")
-    ap.add_argument("--simulate", type=int, default=24, help="simulate samples")
+    ap.add_argument("--simulate", type=int, default=96, help="simulate samples")
     ap.add_argument("--repeat", type=int, default=3, help="rounds per figure (best kept)")
     args = ap.parse_args()
     print(f"cores: {os.cpu_count()}; load average {os.getloadavg()[0]:.1f} (1 min) at start")
+    ceiling = machine_scaling()
+    print(f"machine: a pure-Python loop in 2 processes at once runs {ceiling:.2f}x the "
+          "throughput of 1 (the ceiling of a 2-worker speed-up here, now)")
     figures = {}
     for job, n in (("robot_check", args.check), ("robot_simulate", args.simulate)):
         payload, todo = _work(job, n)
@@ -119,7 +160,8 @@ def main() -> None:
             print(f"  Dask, {w} worker{'s' if w > 1 else ' '}       {n / d['wall']:8.2f} "
                   f"samples/s  (inside a sample {1e3 * d['inside'] / n:.1f} ms; utilisation "
                   f"{d['inside'] / (w * d['wall']):.2f}; cluster start {d['start']:.1f} s)")
-        print(f"  2 workers / 1 worker  {d1['wall'] / d2['wall']:8.2f}x   (goal >= 1.7x)")
+        print(f"  2 workers / 1 worker  {d1['wall'] / d2['wall']:8.2f}x   (goal >= 1.7x; "
+              f"{d1['wall'] / d2['wall'] / ceiling:.2f} of the machine's {ceiling:.2f}x)")
         print(f"  inferred for 2 idle cores: {2 * util2 / util1:.2f}x (2 x utilisation with 2 "
               "workers / with 1, if the samples themselves ran at one speed)")
         print(f"  2 workers / serial    {ts / d2['wall']:8.2f}x")

@@ -158,3 +158,21 @@ def test_parts_of_different_column_types_read_as_one_table(tmp_path: Path) -> No
     normalize(tmp_path)  # now plain pyarrow reads the folder as one dataset too
     assert pq.read_table(tmp_path / "results.parquet").column("codes").to_pylist() == \
         [None, '["c1"]', "[]"]
+
+
+def test_local_cluster_workers_keep_the_default_malloc_behaviour(monkeypatch) -> None:
+    """Dask gives its workers MALLOC_TRIM_THRESHOLD_=65536 (a fixed mmap threshold: every
+    array over 128 kB page-faulted afresh); the sweep's LocalCluster does not, while a value
+    the user exported still reaches the workers."""
+    from pedalpath.sweep.engine import connect
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    conn = connect(None, 1)
+    try:
+        got = conn.client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+        assert list(got.values()) == [None]
+        blas = conn.client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS"))
+        assert list(blas.values()) == ["1"]  # Dask's other pre-spawn settings stay
+    finally:
+        conn.close()
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ  # nor is this process's env touched

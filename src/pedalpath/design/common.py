@@ -407,6 +407,10 @@ def _parse_shape(table: Table, scale: float, name: str,
         if par.default is inspect.Parameter.empty and not table.has(pname):
             raise DesignError(f"{table.key(pname)}: missing; this key is required for "
                               f"shape {shape!r}", field=table.key(pname))
+    memo = (shape, name or shape, tuple(sorted(kwargs.items())))
+    hit = _SHAPE_PATHS.get(memo)
+    if hit is not None:  # paths are immutable: a sweep's samples share the one of its base
+        return hit
     try:
         path = func(name=name or shape, **kwargs)
     except DesignError as exc:
@@ -415,4 +419,12 @@ def _parse_shape(table: Table, scale: float, name: str,
             # a shape keyword ("n", "axes[0]") named as the file's key ("path.n")
             raise DesignError(table.key(k) + msg[len(k):], field=table.key(k)) from None
         raise DesignError(f"{table.where}: {msg}", field=table.where) from None
+    _SHAPE_PATHS[memo] = path
+    while len(_SHAPE_PATHS) > 32:
+        del _SHAPE_PATHS[next(iter(_SHAPE_PATHS))]
     return path
+
+
+#: The last named-shape paths made in this process, by shape, name and keyword values (the
+#: spline of a shape costs ~2.5 ms, half of reading a simulation design).
+_SHAPE_PATHS: dict[tuple[Any, ...], Any] = {}

@@ -43,6 +43,7 @@ __all__ = ["SimulationOutcome", "prepare", "run", "run_simulation", "to_json"]
 
 TARGET_PATH_ERROR = 2e-3  # [m] DeJong sec. 6.2: "less than 2 mm"
 TARGET_SIZE_RATIO = 1.5  # 3-4 actuators at least 1.5x smaller than 1-2 (issue 5)
+_WARM: set[str] = set()  # integration methods whose kernels this process has run
 
 
 @dataclass(frozen=True)
@@ -133,11 +134,13 @@ def _run_one_leg(design: SimulationDesign,
                  progress: Callable[[float], None] | None) -> SimulationOutcome:
     device, jp, ref, user = prepare(design)
     s = design.simulation
-    # load the compiled kernels first, so wall_seconds measures the integration alone
-    simulate(device, ref, user, design.controller, duration=2.0 / s.rate, rate=s.rate,
-             method=s.method,  # type: ignore[arg-type]
-             initial_cadence=s.initial_cadence, theta3_start=jp.theta3[0],
-             direction=jp.direction, rate_policy=s.rate_policy)  # type: ignore[arg-type]
+    if s.method not in _WARM:  # load the compiled kernels first (once per process), so
+        # wall_seconds measures the integration alone
+        simulate(device, ref, user, design.controller, duration=2.0 / s.rate, rate=s.rate,
+                 method=s.method,  # type: ignore[arg-type]
+                 initial_cadence=s.initial_cadence, theta3_start=jp.theta3[0],
+                 direction=jp.direction, rate_policy=s.rate_policy)  # type: ignore[arg-type]
+        _WARM.add(s.method)
     res = simulate(device, ref, user, design.controller, cycles=s.cycles, rate=s.rate,
                    method=s.method,  # type: ignore[arg-type]
                    initial_cadence=s.initial_cadence, theta3_start=jp.theta3[0] + s.theta3_start,

@@ -16,17 +16,30 @@ References
 
 from __future__ import annotations
 
+import hashlib
 import math
-from dataclasses import replace
+import pickle
+from collections import OrderedDict
+from dataclasses import fields, is_dataclass, replace
 from typing import Any
+
+import numpy as np
 
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.control import Theta4Reference
-from pedalpath.robot.device import CrankArm, Device
+from pedalpath.robot.device import CrankArm, Device, Differential
 from pedalpath.robot.kinematics import JointPath
 from pedalpath.robot.user import UserForce, fit_user_force
 
 Case = tuple[Device, JointPath, Theta4Reference, UserForce]
+Geometry = tuple[Device, JointPath, Theta4Reference]
+
+#: Geometric parts of the last designs prepared in this process (LRU), by a digest of every
+#: input they depend on.  A sweep over users, dampers or gains of one machine (the samples of
+#: ``examples/sweep_users.toml``) then dimensions, checks and models the path once per
+#: process instead of once per sample (issue 13).
+_GEOMETRY: OrderedDict[bytes, Geometry] = OrderedDict()
+GEOMETRY_CACHE_SIZE = 8
 
 
 def with_masses(device: Device, masses: Any) -> Device:
@@ -70,6 +83,66 @@ def prepare_case(design: Any) -> Case:
     Case
         The four objects.
     """
+    rd = design.robot
+    diff = (rd.device.differential if rd.device is not None else
+            rd.differential if rd.differential is not None else Differential())
+    device, jp, ref = _geometry(design)
+    device = replace(device, differential=diff)
+    device.differential.validate("device.differential")
+    us = design.user
+    if not us.enabled:
+        return device, jp, ref, UserForce.zero()
+    b = device.differential.damping
+    cadence = us.cadence
+    if us.power is not None and cadence is None:
+        if b <= 0:
+            raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
+                              "gives no cadence; expected user.cadence_rpm",
+                              field="user.cadence_rpm")
+        cadence = math.sqrt(us.power / b)  # b w^2 = P (DeJong sec. 6.2)
+    user = fit_user_force(us.model, jp.theta3, jp.pedal, rd.path.centroid, n_terms=us.n_terms,
+                          power=us.power, cadence=cadence)
+    return device, jp, ref, user
+
+
+def _geometry_key(design: Any) -> bytes | None:
+    """Digest of everything the geometric part depends on (None: not picklable, no cache).
+
+    The damper and flywheel (the differential) are left out: the crank arms, the path check
+    and the theta34 reference are kinematic (DeJong sec. 5.4-5.5), the differential is only
+    carried by the device.
+    """
+    rd = design.robot
+    dev = None if rd.device is None else replace(rd.device, differential=Differential())
+    try:
+        blob = pickle.dumps((rd.path, rd.pantograph, rd.rail_z, rd.bounds, rd.check,
+                             design.reference_order, design.masses, dev), protocol=5)
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return None
+    return hashlib.blake2b(blob, digest_size=20).digest()
+
+
+def _frozen(obj: Any) -> Any:
+    """``obj`` with every array field made read-only (a cached object is shared)."""
+    if is_dataclass(obj):
+        for f in fields(obj):
+            v = getattr(obj, f.name, None)
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
+    return obj
+
+
+def _geometry(design: Any) -> Geometry:
+    """Crank arms (dimensioned if needed, with masses), checked joint path and theta34
+    reference of ``design`` (DeJong sec. 5.4.1, 5.5), with the canonical differential.
+
+    Cached per process by :func:`_geometry_key` (:data:`GEOMETRY_CACHE_SIZE` entries); an
+    invalid path raises each time (nothing cached).
+    """
+    key = _geometry_key(design)
+    if key is not None and key in _GEOMETRY:
+        _GEOMETRY.move_to_end(key)
+        return _GEOMETRY[key]
     from pedalpath.robot.dimensioning import dimension_device
     from pedalpath.robot.fourier import choose_order, fit_theta4_fourier
     from pedalpath.robot.workspace import check_path
@@ -77,9 +150,9 @@ def prepare_case(design: Any) -> Case:
     rd = design.robot
     if rd.device is None:
         device = dimension_device(rd.path, rd.pantograph, rail_z=rd.rail_z, bounds=rd.bounds,
-                                  differential=rd.differential, n=rd.check.samples).device
+                                  differential=Differential(), n=rd.check.samples).device
     else:
-        device = rd.device
+        device = replace(rd.device, differential=Differential())
     device = with_masses(device, design.masses)
     c = rd.check
     rep = check_path(device, rd.path, c.samples, contact_tol=c.contact_tol,
@@ -95,17 +168,9 @@ def prepare_case(design: Any) -> Case:
     else:
         model = fit_theta4_fourier(device, jp, design.reference_order)
     ref = model.reference()  # exact coefficients, as the robot simulate job
-    us = design.user
-    if not us.enabled:
-        return device, jp, ref, UserForce.zero()
-    b = device.differential.damping
-    cadence = us.cadence
-    if us.power is not None and cadence is None:
-        if b <= 0:
-            raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
-                              "gives no cadence; expected user.cadence_rpm",
-                              field="user.cadence_rpm")
-        cadence = math.sqrt(us.power / b)  # b w^2 = P (DeJong sec. 6.2)
-    user = fit_user_force(us.model, jp.theta3, jp.pedal, rd.path.centroid, n_terms=us.n_terms,
-                          power=us.power, cadence=cadence)
-    return device, jp, ref, user
+    out = (device, _frozen(jp), _frozen(ref))
+    if key is not None:
+        _GEOMETRY[key] = out
+        while len(_GEOMETRY) > GEOMETRY_CACHE_SIZE:
+            _GEOMETRY.popitem(last=False)
+    return out

@@ -109,9 +109,18 @@ def connect(scheduler: str | None, workers: int | None) -> _Client:
                               "of a running Dask scheduler with workers (tcp://host:8786)",
                               field="scheduler") from None
         return _Client(client, None, len(client.scheduler_info()["workers"]))
+    import dask
+
     n = workers or os.cpu_count() or 1
-    with warnings.catch_warnings():  # "Port 8787 is already in use": another port is taken
-        warnings.simplefilter("ignore", UserWarning)
+    # Without Dask's MALLOC_TRIM_THRESHOLD_=65536 for the workers: setting it fixes glibc's
+    # mmap threshold, so every array over 128 kB is mapped afresh and page-faulted; a 28 ms
+    # simulate sample took 34-38 ms in such a worker (benchmarks/bench_sweep.py).  A value
+    # in the environment still reaches the workers.
+    env = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}),
+           "MALLOC_TRIM_THRESHOLD_": None}  # None: not set (one BLAS thread etc. stay)
+    with warnings.catch_warnings(), dask.config.set(
+            {"distributed.nanny.pre-spawn-environ": env}):
+        warnings.simplefilter("ignore", UserWarning)  # "Port 8787 is already in use"
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR)
     return _Client(Client(cluster), cluster, n)
