@@ -139,6 +139,45 @@ class Path:
         uu = np.mod(np.asarray(u, dtype=float), 1.0)
         return np.asarray(self._spline(uu, der), dtype=float)
 
+    def project_near(self, points: ArrayLike, u0: ArrayLike, *, iterations: int = 6,
+                     max_step: float | None = None) -> tuple[FloatArray, FloatArray]:
+        """Parameter and distance of the closest spline point to each point, near ``u0``.
+
+        Newton on ``|c(u) - p|^2`` from ``u0`` (a local search: the caller's start must
+        lie in the right basin), each step at most ``max_step`` (default ``2 / len(u0)``),
+        at most ``iterations`` steps (compiled:
+        :func:`pedalpath.paths._kernels.project_near`).
+
+        Parameters
+        ----------
+        points : array_like, shape (n, 2)
+            Points [length].
+        u0 : array_like, shape (n,)
+            Start parameters.
+        iterations : int
+            Most Newton steps.
+        max_step : float, optional
+            Largest step in u.
+
+        Returns
+        -------
+        (u, distance) : tuple of ndarray, shape (n,)
+            ``u`` not reduced mod 1; distance [length].
+        """
+        from pedalpath.paths._kernels import project_near
+
+        P = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
+        u = np.ascontiguousarray(u0, dtype=float).reshape(-1)
+        if u.shape[0] != P.shape[0]:
+            raise DesignError(f"u0: {u.shape[0]} parameters for {P.shape[0]} points; expected "
+                              "one per point", field="u0")
+        step = 2.0 / max(u.size, 1) if max_step is None else float(max_step)
+        sp = self._spline
+        uo, do = np.empty(u.size), np.empty(u.size)
+        project_near(np.ascontiguousarray(sp.x), np.ascontiguousarray(sp.c), P, u,
+                     int(iterations), step, uo, do)
+        return uo, do
+
     def param_of_points(self) -> FloatArray:
         """Spline parameter u of each given point, shape (N,), u[0] = 0."""
         return self._knots[:-1].copy()

@@ -139,6 +139,10 @@ def pedal_errors(
     t3 = joint_path.theta3
     xm = pedal_from_theta34(device, t3, model.evaluate(t3))
     pointwise = np.hypot(*(xm - joint_path.pedal).T)
+    near = getattr(path, "project_near", None)
+    if near is not None:  # a spline Path: the same Newton projection, compiled
+        _u, dist = near(xm, joint_path.u, iterations=6)
+        return np.minimum(dist, pointwise), pointwise
     u = joint_path.u.copy()
     for _ in range(6):  # minimise |c(u) - xm|^2: (c - xm) . c' = 0
         c, c1, c2 = path.evaluate(u), path.evaluate(u, 1), path.evaluate(u, 2)

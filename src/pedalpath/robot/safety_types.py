@@ -310,6 +310,18 @@ def evolve(obj: _T, **changes: Any) -> _T:
     (the supervisor makes several per control sample: 500,000 calls, 7.5 of 18 s of a fault
     job, went to ``replace``).  Only for classes without ``__post_init__`` (:class:`Reading`,
     :class:`SupervisorState`); an unknown name raises ``TypeError`` as ``replace`` does.
+
+    Parameters
+    ----------
+    obj : frozen slots dataclass
+        The instance to copy.
+    **changes
+        New values of some of its fields.
+
+    Returns
+    -------
+    same type as ``obj``
+        The copy.
     """
     cls = type(obj)
     names = cls.__slots__  # type: ignore[attr-defined]
