@@ -10,6 +10,7 @@ data (a :class:`~pedalpath.exceptions.DesignError` is re-raised here with its fi
 from __future__ import annotations
 
 import asyncio
+import json
 import multiprocessing as mp
 import os
 import threading
@@ -41,16 +42,18 @@ def _warm(server_pid: int) -> None:
 
 
 def run_quick(name: str, doc: dict[str, Any], args: tuple[Any, ...]) -> tuple[Any, ...]:
-    """``("ok", result)`` or ``("design", text, field)`` / ``("simulation", text)`` /
-    ``("internal", type name)`` for one quick request (runs in a worker)."""
+    """One quick request, run in a worker: ``("json", body bytes)`` for a check,
+    ``("ok", result)`` for the kinematics, or ``("design", text, field)`` /
+    ``("simulation", text)`` / ``("internal", type name)``."""
     from pedalpath import jobs
     from pedalpath._output import strict_json
     from pedalpath.server.scene import device_motion
 
     try:
         design = jobs.load_design(doc, "robot_check", allow_files=False)
-        if name == "check":
-            return ("ok", strict_json(jobs.run("robot_check", design).to_dict()))
+        if name == "check":  # the JSON text itself: the server passes it on untouched
+            return ("json", json.dumps(strict_json(jobs.run("robot_check", design).to_dict()),
+                                       separators=(",", ":"), allow_nan=False).encode())
         if not hasattr(design, "path"):
             raise DesignError("programme: a programme file has several paths; expected one "
                               "[path] for the animation", field="programme")
@@ -99,6 +102,10 @@ class QuickPool:
                 raise RuntimeError("a check worker process ended unexpectedly") from None
         if res[0] == "ok":
             return res[1]
+        if res[0] == "json":  # already the response body (no re-validation, no re-encoding)
+            from fastapi.responses import Response
+
+            return Response(content=res[1], media_type="application/json")
         if res[0] == "design":
             raise DesignError(res[1], field=res[2])
         if res[0] == "simulation":
