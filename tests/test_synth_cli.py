@@ -212,6 +212,9 @@ def test_json_equals_the_library_result(capsys: pytest.CaptureFixture[str]) -> N
     assert doc["stage1"]["S"] == pytest.approx(res.S / CM**2, rel=1e-12)
     assert doc["stage2"]["f"] == pytest.approx(res.f / CM**2, rel=1e-12)
     assert doc["stage1"]["candidates"] == res.constraints.stage1_passed
+    # the distinct pivots of those dyads (a dyad and its mirror image share one)
+    assert doc["stage1"]["pivots"] == res.constraints.stage1_pivots
+    assert 0 < doc["stage1"]["pivots"] <= doc["stage1"]["candidates"]
     for k in ("stage1", "stage2", "stage3"):
         assert doc[k]["seconds"] >= 0.0
     mech = doc["mechanism"]

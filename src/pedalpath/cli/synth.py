@@ -247,8 +247,11 @@ class _Rows:
 
     def counts_and_times(self, out: SynthOutcome) -> None:
         rec, row = self.rec, self.row
-        row("stage I candidates", [str(out.candidates)],
+        # the paper counts "possible locations of pivot A" (sec. 5.1, 5.2): our pivots; a
+        # pivot can carry a dyad and its mirror image (cranks turning opposite ways)
+        row("stage I pivots", [str(out.pivots)],
             [str(rec.candidates)] if rec is not None and rec.candidates is not None else [])
+        row("stage I candidates (dyads)", [str(out.candidates)], [])
         t1, t2, t3 = out.seconds
         row("time stage I [s]", [_fmt(t1, 2)],
             [_fmt(rec.stage1_seconds, 0)] if rec is not None and rec.stage1_seconds else [])

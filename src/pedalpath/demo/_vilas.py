@@ -123,7 +123,7 @@ def _table_example1(ctx: _Context, doc: dict[str, Any]) -> None:
     rows.append(["S, Stage I [" + u + "^2]", doc["stage1"]["S"], pap.get("S"),
                  "the paper does not give its 20 points per path; ours lie equally spaced in "
                  "t on the arc and on the chord (design file); refined on the exact D"])
-    rows.append(["Stage I candidate pivots", doc["stage1"]["candidates"], pap.get("candidates"),
+    rows.append(["Stage I candidate pivots", doc["stage1"]["pivots"], pap.get("candidates"),
                  "the same grid and limits; the count depends on the point placement"])
     note_a = ("mirror image: the D paths are symmetric about x = 0, so the mechanism mirrored "
               "in x (beta -> 2 pi - beta, delta -> pi - delta) is an equal optimum"
@@ -314,8 +314,8 @@ def _table_example2(ctx: _Context) -> None:
     rows.append(["E_total Stage II [cm]", d1["stage2"]["e_total"], p1.get("e_total"),
                  d2.get("stage2", {}).get("e_total"), p2.get("e_total")])
     rows.append(["E_total after Stage III [cm]", d1["e_total"], None, d2.get("e_total"), None])
-    rows.append(["Stage I candidate pivots", d1["stage1"]["candidates"], p1.get("candidates"),
-                 d2.get("stage1", {}).get("candidates"), p2.get("candidates")])
+    rows.append(["Stage I candidate pivots", d1["stage1"]["pivots"], p1.get("candidates"),
+                 d2.get("stage1", {}).get("pivots"), p2.get("candidates")])
     rows.append(["time, Stage I + II [s]", d1["stage1"]["seconds"] + d1["stage2"]["seconds"],
                  (p1.get("stage1_seconds") or 0) + (p1.get("stage2_seconds") or 0) or None,
                  (d2["stage1"]["seconds"] + d2["stage2"]["seconds"]) if "stage1" in d2

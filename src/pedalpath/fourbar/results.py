@@ -126,6 +126,7 @@ class ConstraintReport:
     stage2_starts: int
     stage2_dropped: dict[str, int]
     stage2_passed: int
+    stage1_pivots: int | None = None  # distinct pivot locations among the Stage I dyads
 
     def describe(self) -> str:
         """One line per stage: starts, then drops per constraint."""

@@ -177,6 +177,16 @@ def crank_angles(
     return theta[2, 0], False
 
 
+#: Eq. (10) allows a crank step backwards of at most this fraction of the mean step 2 pi / N.
+#: Next to the points where the path touches the workspace circles (where eq. (3) switches
+#: between alpha + gamma and alpha - gamma) gamma changes like a square root, so a pivot a
+#: fraction of a millimetre from the exact one (where a flat Stage I cost S leaves its polish)
+#: turns one step there by -0.0005 rad while the mean step is 0.063 rad: without the slack the
+#: generating dyad was refused and only its mirror image passed (a rocker-length round trip,
+#: tests/test_synthesis_flat_s.py).
+REVERSAL_SLACK = 0.05
+
+
 def crank_angles_batch(
     points: FloatArray, A: FloatArray, l2: FloatArray, l5: FloatArray
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
@@ -211,12 +221,14 @@ def crank_angles_batch(
     out = np.empty((3,) + lp.shape)
     ok = np.zeros((2, lp.shape[0]), dtype=bool)
     out[2] = np.mod(alpha + bg, 2 * np.pi)
+    slack = REVERSAL_SLACK * 2.0 * np.pi / n  # a fraction of the mean crank step
     for s in (1.0, -1.0):
         theta = alpha + s * bg  # Vilas & Ghosal eq. (3)
         step = np.angle(np.exp(1j * (np.roll(theta, -1, axis=1) - theta)))
         tot = step.sum(axis=1)
         for k, sense in enumerate((1.0, -1.0)):
-            good = np.all(sense * step > 0.0, axis=1) & (np.abs(tot - sense * 2 * np.pi) < 1e-6)
+            good = np.all(sense * step > -slack, axis=1) & (
+                np.abs(tot - sense * 2 * np.pi) < 1e-6)
             new = good & ~ok[k]
             out[k][new] = np.mod(theta[new], 2 * np.pi)  # Vilas & Ghosal eq. (10)
             ok[k] |= good

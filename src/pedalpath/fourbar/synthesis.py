@@ -337,8 +337,9 @@ def _stages_1_2(
         r2 = _run_stage2(pts, r1, adj, st, progress)
         seconds["stage2"] += time.perf_counter() - t1
         solutions[adj] = r2.solutions
+        pivots = len({tuple(c.A) for c in r1.candidates})  # a dyad and its mirror share A
         report = ConstraintReport(r1.starts, dict(r1.dropped), len(r1.candidates), r2.starts,
-                                  dict(r2.dropped), len(r2.solutions))
+                                  dict(r2.dropped), len(r2.solutions), pivots)
         outcomes.append(_outcome(adj, r2.best, report, given, st, st.box, seconds))
     return outcomes, solutions
 

@@ -53,7 +53,11 @@ class SynthOutcome:
     seconds : (float, float, float or None)
         Wall time of Stages I, II, III [s] (None: Stage III not run).
     candidates : int
-        Stage I candidates passed to Stage II.
+        Stage I candidates (dyads) passed to Stage II.
+    pivots : int
+        Their distinct crank pivot locations (a dyad and its mirror image, whose cranks turn
+        in opposite senses, share one); the paper's count (sec. 5.1: "21 possible locations
+        of pivot A") is of these.
     stage2, final : tuple of FourBar
         The mechanism per path after Stage II and at the end (after Stage III if run).
     stage2_errors, final_errors : tuple of StageErrors
@@ -90,6 +94,7 @@ class SynthOutcome:
     f: float
     seconds: tuple[float, float, float | None]
     candidates: int
+    pivots: int
     stage2: tuple[FourBar, ...]
     final: tuple[FourBar, ...]
     stage2_errors: tuple[StageErrors, ...]
@@ -211,7 +216,9 @@ def _outcome(design: SynthDesign, res: Any,
         adjustment=res.adjustment.value, S=float(res.S), f=float(res.f),
         seconds=(float(sec["stage1"]), float(sec["stage2"]),
                  float(sec["stage3"]) if refined else None),
-        candidates=int(c.stage1_passed), stage2=stage2,
+        candidates=int(c.stage1_passed),
+        pivots=int(c.stage1_pivots if c.stage1_pivots is not None else c.stage1_passed),
+        stage2=stage2,
         final=final, stage2_errors=_stage_errors(res.errors["stage2"]),
         final_errors=_stage_errors(res.errors["stage3" if refined else "stage2"]),
         loci=loci, circles=circles, dropped=dropped, types=types, refined=refined,

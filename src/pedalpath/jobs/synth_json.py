@@ -76,7 +76,8 @@ def outcome_json(design: SynthDesign, out: SynthOutcome) -> dict[str, Any]:
                   "f": f"{design.length_unit}^2", "angle": "rad", "time": "s"},
         "paths": _errors_json(design, out.final_errors, out.final_mu),
         "e_total": out.e_total / s,
-        "stage1": {"S": out.S / s2, "seconds": t1, "candidates": out.candidates},
+        "stage1": {"S": out.S / s2, "seconds": t1, "candidates": out.candidates,
+                   "pivots": out.pivots},
         "stage2": {"f": out.f / s2, "seconds": t2,
                    "min_transmission_angle_deg": (
                        None if out.min_transmission_angle is None

@@ -61,7 +61,7 @@ export function initFourbar({ currentPath, setResult }) {
       return `<tr><td>${p.name}</td><td>${f(s2.e_max)}</td><td>${f(s2.e_path)}</td><td>${f(p.e_max)}</td><td>${f(p.e_path)}</td><td>${f(p.transmission_angle_min_deg, 1)}</td></tr>`;
     }).join('');
     box.innerHTML = `<p class="summary">adjustment ${r.adjustment}; E<sub>total</sub> ${f(r.e_total)} ${u}
-      (Stage II ${f(r.stage2.e_total)} ${u}); Stage I candidates ${r.stage1.candidates}</p>
+      (Stage II ${f(r.stage2.e_total)} ${u}); Stage I candidates ${r.stage1.candidates} at ${r.stage1.pivots} pivots</p>
       <table><tr><th>path</th><th>Stage II e<sub>max</sub></th><th>Stage II e<sub>path</sub></th><th>final e<sub>max</sub></th><th>final e<sub>path</sub></th><th>min μ [deg]</th></tr>${rows}</table>
       <p class="muted">errors in ${u} (Vilas &amp; Ghosal eqs. (30)-(31))</p>`;
     if (job.extras) animateMechanism(job.extras);
