@@ -133,7 +133,8 @@ def example1(design: SynthDesign, repeats: int) -> tuple[float, float, Outcome]:
           f"{st[1].beta_cells} Stage II cells; best of {repeats} runs after a warm-up")
     print(f"Stage I + II {t1 + t2:.3f} s (I {t1:.3f}, II {t2:.3f}), Stage III lsq {t3:.3f} s, "
           f"minimax {t3m:.3f} s (paper: 67 s + 1150 s in MATLAB, Stages I + II)")
-    print(f"Stage I: {lsq.candidates} pivots passed (paper: 21); S = {lsq.S / 1e-4:.6f} cm^2 "
+    print(f"Stage I: {lsq.pivots} pivots ({lsq.candidates} dyads) passed (paper: 21 "
+          f"locations); S = {lsq.S / 1e-4:.6f} cm^2 "
           f"(paper 0.0023), f = {lsq.f / 1e-4:.4f} cm^2 (paper 11.0268)")
     m2 = r.stage2_mechanism
     print(f"Stage II mechanism [cm]: A = ({m2.A[0] / CM:.3f}, {m2.A[1] / CM:.3f}), l2 = "
@@ -165,7 +166,7 @@ def sensitivity(design: SynthDesign, shipped: Outcome) -> None:
     st = dataclasses.replace(build_settings(design), resample=None)
     t0 = time.perf_counter()
     r = synthesize(list(ALT_PTS), Adjustment(design.adjustment), st, refine=design.stage3.refine,
-                   objective="lsq", rng=np.random.default_rng(design.stage3.seed))
+                   objective="lsq")
     dt = time.perf_counter() - t0
     p_ship = stage_errors(paper_mechanism(1.0), shipped_points(design)[0], 100).e_max_exact
     p_alt = stage_errors(paper_mechanism(1.0), ALT_GIVEN, 100).e_max_exact
@@ -177,12 +178,13 @@ def sensitivity(design: SynthDesign, shipped: Outcome) -> None:
     s_e2 = np.array([x.e_max for x in shipped.stage2_errors]) / CM
     s_e3 = np.array([x.e_max for x in shipped.final_errors]) / CM
     sec = shipped.seconds
-    print(f"shipped: 12 + 8, refine 'shape'  {shipped.S / 1e-4:8.5f}  {shipped.candidates:6d}  "
+    print(f"shipped: 12 + 8, refine 'shape'  {shipped.S / 1e-4:8.5f}  {shipped.pivots:6d}  "
           f"{shipped.f / 1e-4:8.4f}  {fmt(s_e2)}   {fmt(s_e3)}   {fmt(p_ship / CM)}   "
           f"{sec[0] + sec[1] + (sec[2] or 0.0):9.2f}")
     a_e2 = r.errors["stage2"].e_max_exact / CM
     a_e3 = r.errors["stage3" if "stage3" in r.errors else "stage2"].e_max_exact / CM
-    print(f"second: 11 + 9, index spline     {r.S / 1e-4:8.5f}  {r.constraints.stage1_passed:6d}"
+    piv = r.constraints.stage1_pivots or 0
+    print(f"second: 11 + 9, index spline     {r.S / 1e-4:8.5f}  {piv:6d}"
           f"  {r.f / 1e-4:8.4f}  {fmt(a_e2)}   {fmt(a_e3)}   {fmt(p_alt / CM)}   {dt:9.2f}")
 
 
