@@ -44,6 +44,7 @@ keys are errors.  Layout::
     analysis_cycles = 2
     gravity = 9.80665
     rate_policy = "auto"    # | "refuse" | "off": a rate below the stable one is raised/refused
+    series = "all"          # | "window": post-process only the analysed cycles (sweeps)
 
     [legs]              # two legs (pedalpath.design.legs), optional
     [workout]           # a workout programme (pedalpath.design.workout), optional
@@ -123,6 +124,7 @@ class SimulationSettings:
     analysis_cycles: int = 2
     gravity: float = GRAVITY
     rate_policy: str = "auto"
+    series: str = "all"
 
 
 @dataclass(frozen=True)
@@ -234,6 +236,7 @@ def _simulation(t: Table | None) -> SimulationSettings:
         analysis_cycles=t.get_int("analysis_cycles", d.analysis_cycles, min=1, max=1000),
         gravity=t.get_float("gravity", d.gravity, min=0.0, unit="m/s^2"),
         rate_policy=t.get_str("rate_policy", d.rate_policy, choices=("auto", "refuse", "off")),
+        series=t.get_str("series", d.series, choices=("all", "window")),
     )
     t.finish()
     if s.method == "rk4" and s.cycles * 2 * math.pi / s.initial_cadence * s.rate > 5e7:

@@ -146,7 +146,8 @@ def _run_one_leg(design: SimulationDesign,
                    initial_cadence=s.initial_cadence, theta3_start=jp.theta3[0] + s.theta3_start,
                    direction=jp.direction, desired_path=design.robot.path, gravity=s.gravity,
                    steady_tol=s.steady_tol, progress=progress,
-                   rate_policy=s.rate_policy)  # type: ignore[arg-type]
+                   rate_policy=s.rate_policy,  # type: ignore[arg-type]
+                   post_window=s.analysis_cycles if s.series == "window" else None)
     an = analyze(res, s.analysis_cycles)
     return SimulationOutcome(design, device, jp, ref, user, res, an, 0.0)
 

@@ -241,6 +241,7 @@ def simulate(
     atol: float = 1e-9,
     progress: Callable[[float], None] | None = None,
     rate_policy: RatePolicy = "auto",
+    post_window: int | None = None,
 ) -> SimulationResult:
     """Simulate the device, controller and user from a state on the commanded path.
 
@@ -284,6 +285,12 @@ def simulate(
         Called with the completed fraction (0..1) during the run.
     rate_policy : {"auto", "refuse", "off"}
         What to do with an RK4 rate below the stable one (:func:`choose_rate`).
+    post_window : int, optional
+        Post-process only the last ``post_window`` complete cycles (from a sample index that
+        is a multiple of 32, the desired-path error's search stride, so those samples equal
+        a full run's to the last bit); the pedal, force, power, energy and path-error series
+        are NaN before it.  :func:`pedalpath.robot.analysis.analyze` of that many cycles
+        or fewer gives the full run's numbers.  None: every sample.
 
     Returns
     -------
@@ -325,25 +332,38 @@ def simulate(
     t = np.arange(n_steps + 1, dtype=np.float64) * dt
     wall = time.perf_counter() - wall0
     res = _assemble(p, device, reference, user, controller, t, states, torques, method, dt,
-                    n_rhs, wall, solver, direction, desired_path, steady_tol)
+                    n_rhs, wall, solver, direction, desired_path, steady_tol, post_window)
     return replace(res, books=books, rate_requested=float(rate), rate_note=note,
                    cycles_requested=float(cycles) if by_cycles else math.nan)
+
+
+#: Samples between the desired-path error's exhaustive nearest-vertex searches
+#: (:func:`pedalpath.robot.postprocess.desired_path_error`'s ``every``); a ``post_window``
+#: starts on a multiple of it.
+POST_STRIDE = 32
 
 
 def _assemble(p: FloatArray, device: Device, reference: Theta4Reference, user: UserForce,
               controller: PathController, t: FloatArray, states: FloatArray,
               torques: FloatArray, method: str, dt: float, n_rhs: int, wall: float,
               solver: Any, direction: int, desired_path: PathLike | None,
-              steady_tol: float) -> SimulationResult:
+              steady_tol: float, post_window: int | None = None) -> SimulationResult:
     """The time series of :class:`SimulationResult` from the states (one numba pass,
-    :func:`pedalpath.robot._post_kernels.post_process`, plus the desired-path error)."""
+    :func:`pedalpath.robot._post_kernels.post_process`, plus the desired-path error), from
+    sample ``i0`` on (:func:`simulate`'s ``post_window``; NaN before)."""
     q, qd = states[:, :2], states[:, 2:]
     th34 = np.column_stack([0.5 * (q[:, 0] + q[:, 1]), 0.5 * (q[:, 0] - q[:, 1])])  # eq. (1)
     om34 = np.column_stack([0.5 * (qd[:, 0] + qd[:, 1]), 0.5 * (qd[:, 0] - qd[:, 1])])
+    cs, cad, steady, first = _cycles(t, th34[:, 0], direction, steady_tol)
+    i0 = 0
+    if post_window is not None and cad.size:  # the start of SimulationResult.window
+        c = max(1, min(int(post_window), cad.size))
+        i0 = int(np.searchsorted(t, cs[cad.size - c], side="left"))
+        i0 -= i0 % POST_STRIDE
     usr = np.ascontiguousarray(user.coefficients, dtype=float)
-    out = np.empty((t.size, PK.N_OUT))
+    out = np.full((t.size, PK.N_OUT), np.nan)
     PK.post_process(p, _ctl_vector(controller, True, 0.0), reference.packed(), usr,
-                    np.zeros((4, 1)), np.ascontiguousarray(states), out)
+                    np.zeros((4, 1)), np.ascontiguousarray(states[i0:]), out[i0:])
     ctrl = out[:, 7:9].copy()
     if method == "rk4" and controller.sample_rate is not None:
         ctrl[:-1] = torques[:-1]  # held torques in force during each step
@@ -354,8 +374,10 @@ def _assemble(p: FloatArray, device: Device, reference: Theta4Reference, user: U
     tau12 = np.column_stack([t1, t2])
     power = np.column_stack([tau12 * qd, tau34 * om34])  # DeJong eq. (6)
     pedal = out[:, 0:2]
-    err_d = None if desired_path is None else desired_path_error(desired_path, pedal)
-    cs, cad, steady, first = _cycles(t, th34[:, 0], direction, steady_tol)
+    err_d = None
+    if desired_path is not None:
+        err_d = np.full(t.size, np.nan)
+        err_d[i0:] = desired_path_error(desired_path, pedal[i0:], every=POST_STRIDE)
     return SimulationResult(t, q, qd, th34, om34, tau34, tau12, tau_d, power, out[:, 4:6],
                             out[:, 6], pedal, out[:, 2:4], err_d, out[:, 10], out[:, 9],
                             out[:, 11], out[:, 12], cs, cad, steady, first, method, dt, n_rhs,

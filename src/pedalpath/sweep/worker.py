@@ -25,8 +25,18 @@ MAX_ERROR_CHARS = 400
 
 def make_payload(job: str, base: Mapping[str, Any], base_dir: str, keys: Sequence[str],
                  outputs: Sequence[str]) -> dict[str, Any]:
-    """The plain-data payload every batch of a sweep shares."""
-    return {"job": job, "base": dict(base), "base_dir": base_dir, "keys": list(keys),
+    """The plain-data payload every batch of a sweep shares.
+
+    A ``robot_simulate`` base gets ``simulation.series = "window"`` unless it sets it: a
+    sample is only its ``--json`` numbers, which come from the analysed cycles alone, so the
+    series before them are not post-processed (about 10 ms a sample; the numbers are the
+    same to the last digit).
+    """
+    doc = dict(base)
+    sim = doc.get("simulation", {})
+    if job == "robot_simulate" and isinstance(sim, Mapping) and "series" not in sim:
+        doc["simulation"] = {**sim, "series": "window"}
+    return {"job": job, "base": doc, "base_dir": base_dir, "keys": list(keys),
             "outputs": list(outputs)}
 
 
