@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -110,12 +111,18 @@ def test_designer_page(server_url: str, tmp_path: Path) -> None:
         _drag(page, 18, 0, -200)
         expect(verdict).to_contain_text("invalid", timeout=10_000)
         expect(page.get_by_test_id("problems")).to_contain_text("reach")
+        # never the last valid design's crank arms as if they were this one's: that table
+        # marked as such (a refused design, 422), or none (no crank arms fit this path)
+        dims = page.get_by_test_id("dimensions")
+        expect(dims).to_contain_text(re.compile(
+            "from the last design the server accepted|no crank arms fit this path"))
         page.screenshot(path=tmp_path / "3_out_of_reach.png")
 
         # undo both drags: the first verdict again
         page.click("#undo")
         page.click("#undo")
         expect(verdict).to_have_text(first, timeout=10_000)
+        expect(dims).not_to_contain_text("from the last design")
 
         # import a CSV of points (a 40-point circle of radius 15 cm at 45 cm): a new path
         csv = tmp_path / "circle.csv"
@@ -128,6 +135,20 @@ def test_designer_page(server_url: str, tmp_path: Path) -> None:
         page.screenshot(path=tmp_path / "4_imported.png")
         page.click("#undo")
         expect(verdict).to_have_text(first, timeout=10_000)
+
+        # a path no crank arms can make (slider 1 reverses 6 times): invalid, and no table
+        pea = tmp_path / "peanut.csv"
+        rows = [(15 * (1 - 0.5 * math.cos(2 * a) ** 2), a) for a in t]
+        pea.write_text("x,z\n" + "".join(f"{r * math.cos(a):.4f},{45 + 0.5 * r * math.sin(a):.4f}\n"
+                                         for r, a in rows))
+        page.set_input_files("#import", str(pea))
+        expect(verdict).to_contain_text("invalid", timeout=10_000)
+        expect(page.get_by_test_id("problems")).to_contain_text("reverses 6 times")
+        expect(dims).to_contain_text("no crank arms fit this path")
+        expect(dims).not_to_contain_text("crank 1")
+        page.click("#undo")
+        expect(verdict).to_have_text(first, timeout=10_000)
+        expect(dims).to_contain_text("crank 1")
 
         # a short simulation (3 cycles) as a job
         page.fill("#sim-cycles", "3")

@@ -128,6 +128,7 @@ function showCheck(r, err) {
     v.textContent = err.status === 422 ? `invalid — ${err.message}` : `error — ${err.message}`;
     addProblem(err.field ? `${err.message} [${err.field}]` : err.message);
     highlightOutOfReach();
+    markDimensionsStale();
   } else {
     state.check = r;
     state.lastResult = r;
@@ -150,8 +151,26 @@ function highlightOutOfReach() {  // a 422 path: mark the points the A-frame can
   editor.setBad(pts.map((p, i) => ((p[1] <= lo || p[1] > hi) ? i : -1)).filter((i) => i >= 0));
 }
 
+function markDimensionsStale() {  // a refused design: the table is the last good one's
+  const box = $('dimensions');
+  if (!box.querySelector('table') || box.classList.contains('stale')) return;
+  box.classList.add('stale');
+  const p = document.createElement('p');
+  p.className = 'muted';
+  p.textContent = 'from the last design the server accepted';
+  box.prepend(p);
+}
+
 function showDimensions(r) {
   const d = r.dimensions;
+  const box = $('dimensions');
+  box.classList.remove('stale');
+  if (!d) {  // no crank arms fit this path (DeJong sec. 5.4.1): say why, show none
+    const p = document.createElement('p');
+    p.textContent = `no crank arms fit this path: ${r.problems[0] || 'it cannot be dimensioned'}`;
+    box.replaceChildren(p);
+    return;
+  }
   const u = d.length_unit;
   const rows = [
     ['', 'radius', 'rod', 'L/r', 'pivot', 'stroke'],
@@ -161,7 +180,7 @@ function showDimensions(r) {
   ];
   const ai = r.apparent_inertia_ratio;
   const t = rows.map((row, i) => `<tr>${row.map((c) => (i ? `<td>${c}</td>` : `<th>${c}</th>`)).join('')}</tr>`).join('');
-  $('dimensions').innerHTML = `<table>${t}</table>
+  box.innerHTML = `<table>${t}</table>
     <p>lengths in ${u}; crank arms ${d.dimensioned ? 'dimensioned for the path (sec. 5.4.1)' : 'as given'};
     A-frame links ${f1(d.pantograph.link_length, 1)} ${u}, pedal height ${f1(d.pantograph.height_limits[0])}..${f1(d.pantograph.height_limits[1])} ${u}</p>
     <p>Fourier order ${r.fourier.order ?? '–'} (${r.fourier.n_coefficients ?? '–'} coefficients, ${f1(r.fourier.max_pedal_error_mm, 3)} mm ≤ ${f1(r.fourier.tolerance_mm, 2)} mm);
