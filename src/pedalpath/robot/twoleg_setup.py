@@ -21,7 +21,6 @@ References
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -32,7 +31,7 @@ from pedalpath.robot.device import Device
 from pedalpath.robot.kinematics import JointPath
 from pedalpath.robot.simulate import SimulationResult
 from pedalpath.robot.user import UserForce, UserForceShape, fit_user_force
-from pedalpath.robot.workout_case import with_masses
+from pedalpath.robot.workout_case import user_cadence, with_masses
 
 MODES = ("single", "dependent", "independent")
 
@@ -163,13 +162,7 @@ def leg_users(design: Any, legs: LegsSpec, prepared: list[tuple[Any, ...]]) -> l
         return [UserForce.zero(), UserForce.zero()]
     b = design.robot.differential.damping if design.robot.device is None else (
         design.robot.device.differential.damping)
-    cadence = us.cadence
-    if us.power is not None and cadence is None:
-        if b <= 0:
-            raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
-                              "gives no cadence; expected user.cadence_rpm",
-                              field="user.cadence_rpm")
-        cadence = math.sqrt(us.power / b)  # b w^2 = P
+    cadence = user_cadence(us, b)
     _dev, jp, _ref, path = prepared[0]
     ref_fit = fit_user_force(us.model, jp.theta3, jp.pedal, path.centroid, n_terms=us.n_terms,
                              power=us.power, cadence=cadence)

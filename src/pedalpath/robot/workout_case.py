@@ -92,18 +92,41 @@ def prepare_case(design: Any) -> Case:
     us = design.user
     if not us.enabled:
         return device, jp, ref, UserForce.zero()
-    b = device.differential.damping
-    cadence = us.cadence
-    if us.power is not None and cadence is None:
-        if b <= 0:
-            raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
-                              "gives no cadence; expected user.cadence_rpm",
-                              field="user.cadence_rpm")
-        cadence = math.sqrt(us.power / b)  # b w^2 = P (DeJong sec. 6.2)
     user = fit_user_force(us.model, jp.theta3, jp.pedal, rd.path.centroid, n_terms=us.n_terms,
-                          power=us.power, cadence=cadence)
+                          power=us.power,
+                          cadence=user_cadence(us, device.differential.damping))
     return device, jp, ref, user
 
+
+
+def user_cadence(user: Any, damping: float) -> float | None:
+    """The user's cadence [rad/s]: ``user.cadence``, or from ``b w^2 = P`` (DeJong sec. 6.2)
+    when only the power is given.
+
+    Parameters
+    ----------
+    user : Any
+        The ``[user]`` settings (``cadence`` [rad/s] or None, ``power`` [W] or None).
+    damping : float
+        The damper ``b`` on theta3 [N m s].
+
+    Returns
+    -------
+    float or None
+        The cadence, or None where neither is given.
+
+    Raises
+    ------
+    DesignError
+        If only the power is given and ``b <= 0`` (no cadence follows from it).
+    """
+    if user.power is None or user.cadence is not None:
+        return user.cadence  # type: ignore[no-any-return]
+    if damping <= 0:
+        raise DesignError("user.cadence_rpm: missing and the damping is 0, so b w^2 = P "
+                          "gives no cadence; expected user.cadence_rpm",
+                          field="user.cadence_rpm")
+    return math.sqrt(user.power / damping)  # b w^2 = P (DeJong sec. 6.2)
 
 def _geometry_key(design: Any) -> bytes | None:
     """Digest of everything the geometric part depends on (None: not picklable, no cache).
