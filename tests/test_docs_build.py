@@ -14,11 +14,13 @@ missing extension is a failure.
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import importlib.util
 import io
 import os
 import pathlib
+import re
 import runpy
 import shutil
 import subprocess
@@ -30,7 +32,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 GALLERY = sorted((ROOT / "examples" / "gallery").glob("plot_*.py"))
 EXTENSIONS = ("sphinx", "pydata_sphinx_theme", "numpydoc", "sphinx_gallery", "myst_parser",
-              "sphinxarg")
+              "sphinxarg", "sphinx-mathjax-offline")
 
 
 def _need_sphinx() -> None:
@@ -83,3 +85,27 @@ def test_gallery_script_runs(script: pathlib.Path, monkeypatch: pytest.MonkeyPat
     plt.close("all")
     assert figures, f"{script.name} drew no figure"
     assert out.getvalue().strip(), f"{script.name} printed nothing"
+
+
+def test_math_is_served_by_the_site_itself(tmp_path: pathlib.Path) -> None:
+    """The site reads offline: docs/conf.py loads sphinx-mathjax-offline, and a page with an
+    equation built with the math extensions of docs/conf.py loads MathJax from its own
+    ``_static``, never from a CDN."""
+    _need_sphinx()
+    tree = ast.parse((DOCS / "conf.py").read_text(encoding="utf-8"))
+    exts = next(ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
+                and any(getattr(t, "id", "") == "extensions" for t in n.targets))
+    math = [e for e in exts if "mathjax" in e]
+    assert math == ["sphinx.ext.mathjax", "sphinx-mathjax-offline"]
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "conf.py").write_text(f"extensions = {math!r}\n", encoding="utf-8")
+    (src / "index.rst").write_text("Eq. (4)\n=======\n\n.. math:: m_{app} = I_3 / v^2\n",
+                                   encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "sphinx", "-q", "-b", "html", str(src),
+                           str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    page = (tmp_path / "out" / "index.html").read_text(encoding="utf-8")
+    srcs = re.findall(r'<script[^>]*src="([^"]*mathjax[^"]*)"', page)
+    assert srcs == ["_static/mathjax/tex-chtml.js"], srcs
+    assert (tmp_path / "out" / "_static" / "mathjax" / "tex-chtml.js").stat().st_size > 100_000
