@@ -217,17 +217,29 @@ def test_unreachable_path_is_exit_2_naming_programme_i(tmp_path: pathlib.Path,
         assert "expected heights in (0, 70] cm" in err
 
 
-def test_height_limit_found_by_dimensioning_names_programme_i(
+def test_height_limit_found_by_dimensioning_is_a_verdict_naming_programme_i(
         tmp_path: pathlib.Path, capsys: pytest.CaptureFixture[str]) -> None:
     """max_separation 120 cm on 70 cm links: lowest pedal sqrt(70^2 - 60^2) = 36.06 cm, so
-    the stair climber (33..63 cm) fails in dimension_programme, which calls it paths[1]."""
+    the stair climber (33..63 cm) fails in dimension_programme, which calls it paths[1].
+    As for one path (``robot check`` of an undimensionable path), that is a property of the
+    programme: exit 1, ``valid`` false, the reason and its code, no device."""
     text = _file(_ellipse(25.0), '[[programme]]\nshape = "stair_climber"\ncenter = [0.0, 48.0]'
                  "\nheight = 30.0\nwidth = 12.0\n",
                  extra="[device.pantograph]\nlink_length = 70.0\nmax_separation = 120.0\n")
-    rc, _, err = _main(["robot", "check", str(_write(tmp_path, text))], capsys)
-    assert rc == 2 and "paths[" not in err
-    assert err.startswith("pedalpath: error: programme[1]: pedal heights"), err
-    assert f"[{math.sqrt(0.70**2 - 0.60**2):.3f}, 0.700] m" in err
+    f = _write(tmp_path, text)
+    rc, out, err = _main(["robot", "check", str(f), "--json"], capsys)
+    assert (rc, err) == (1, "")
+    doc = json.loads(out)
+    assert doc["valid"] is False and doc["device"] is None and doc["paths"] == []
+    assert doc["codes"] == ["height_limit"]
+    (msg,) = doc["problems"]
+    assert msg.startswith("programme[1]: pedal heights") and "paths[" not in msg, msg
+    assert f"[{math.sqrt(0.70**2 - 0.60**2):.3f}, 0.700] m" in msg
+    rc, out, err = _main(["robot", "check", str(f), "--out", str(tmp_path / "o")], capsys)
+    assert rc == 1 and "programme: INVALID (no device can be dimensioned for it)" in out
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["check.json"]
+    rc, out, err = _main(["robot", "check", str(f), "--export", "dxf"], capsys)
+    assert rc == 2 and out == "" and "--export: no device can be dimensioned" in err
 
 
 def test_no_single_device_is_exit_2_naming_the_bound(tmp_path: pathlib.Path,

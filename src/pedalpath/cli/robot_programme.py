@@ -47,6 +47,14 @@ def _print_programme(po: ProgrammeOutcome, out: TextIO) -> None:
       "path (DeJong sec. 5.4.1: offline adjustment of crank-arm links)\n")
     pg = p.pantograph
     hz = pg.height_limits()
+    if po.dimensions is None:  # no device for this programme: the reason, the verdict
+        w(f"  pantograph: A-frame links {pg.link_length * s:.2f} {u}, pedal height limits "
+          f"{(p.rail_z + hz[0]) * s:.2f}..{(p.rail_z + hz[1]) * s:.2f} {u}\n")
+        for msg, code in zip(po.problems, po.codes, strict=True):
+            w(f"  problem [{code}]: {msg}\n")
+        w(f"\nprogramme: INVALID (no device can be dimensioned for it), "
+          f"{po.seconds * 1e3:.1f} ms\n")
+        return
     w("shared device:\n")
     w(f"  pantograph: A-frame links {pg.link_length * s:.2f} {u}, ratio {pg.ratio:g}, pedal height"
       f" limits {(p.rail_z + hz[0]) * s:.2f}..{(p.rail_z + hz[1]) * s:.2f} {u}\n")
@@ -85,7 +93,7 @@ def _export_one(o: CheckOutcome, export: tuple[str, ...], od: Any, name: str,
 
 def _write_programme(po: ProgrammeOutcome, folder: str, text: str,
                      export: tuple[str, ...], stem: str) -> list[str]:
-    subs = path_folders(po.programme)
+    subs = path_folders(po.programme) if po.dimensions is not None else []
     with OutputDir(folder) as out:
         for k, (o, sub, obj) in enumerate(zip(po.paths, subs, json.loads(text)["paths"],
                                               strict=True)):
@@ -111,6 +119,11 @@ def run_programme_command(args: argparse.Namespace, prog: RobotProgramme,
     """``robot check`` of a programme: run, print or write (exit 0 only if every path is
     valid)."""
     po = run_programme(prog)
+    if po.dimensions is None and export:  # nothing to draw: refused before any output
+        raise DesignError("--export: no device can be dimensioned for this programme ("
+                          + "; ".join(po.problems) + "); expected a programme that "
+                          "dimensions (see `pedalpath robot check` without --export)",
+                          field="--export")
     text = dumps_json(programme_to_json(po))  # before any output: a failure here prints nothing
     if args.out is not None:
         _write_programme(po, args.out, text, export, stem)
@@ -120,7 +133,9 @@ def run_programme_command(args: argparse.Namespace, prog: RobotProgramme,
         sys.stdout.write(text + "\n")
     else:
         _print_programme(po, sys.stdout)
-        if args.out is not None:
+        if args.out is not None and po.dimensions is None:
+            sys.stdout.write(f"written to {args.out}: check.json (no device, no figures)\n")
+        elif args.out is not None:
             sys.stdout.write(f"figures written to {args.out}/<path>/ "
                              f"({', '.join(path_folders(prog))}), check.json\n")
         if export:

@@ -7,6 +7,12 @@ three of the four Crank Arm links"), then every path gets the full single-path c
 by its ``shift_x`` (:func:`run_programme`).  :meth:`ProgrammeOutcome.to_dict`:
 ``{"programme": true, "device": {shared part}, "paths": [{single-path object, "setting":
 {...}}, ...], "valid": all valid, "seconds"}``.
+
+A programme no single device can be dimensioned for (a path out of the A-frame's reach, a
+slider reversing, no common crank axis, arms too long: the phrases of
+:data:`~pedalpath.jobs.check_one.DIMENSIONING_CODES`) is a negative verdict, as for one path:
+``"device": null``, ``"paths": []``, ``"valid": false`` and the reason in ``"problems"`` with
+its code in ``"codes"``; malformed settings still raise.
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ import numpy as np
 
 from pedalpath.design.robot import RobotProgramme
 from pedalpath.exceptions import DesignError
-from pedalpath.jobs.check_one import CheckOutcome, run_check, to_json
+from pedalpath.jobs.check_one import DIMENSIONING_CODES, CheckOutcome, run_check, to_json
 from pedalpath.robot.dimensioning import (
     DeviceDimensions,
     ProgrammeDimensions,
@@ -40,25 +46,31 @@ class ProgrammeOutcome:
     Attributes
     ----------
     programme : RobotProgramme
-    dimensions : ProgrammeDimensions
+    dimensions : ProgrammeDimensions or None
         The shared device and the per-path settings
-        (:func:`pedalpath.robot.dimensioning.dimension_programme`).
+        (:func:`pedalpath.robot.dimensioning.dimension_programme`); None when no device
+        can be dimensioned for the programme (``problems`` says why).
     paths : tuple of CheckOutcome
         The full single-path check of each path on its adjusted device, the path placed
-        fore-aft by its ``shift_x``; ``paths[k].design.path`` is that placed path.
+        fore-aft by its ``shift_x``; ``paths[k].design.path`` is that placed path (empty
+        without a device).
     seconds : float
         Wall time of the whole computation [s].
+    problems, codes : tuple of str
+        Why no device could be dimensioned, and its code (empty with a device).
     """
 
     programme: RobotProgramme
-    dimensions: ProgrammeDimensions
+    dimensions: ProgrammeDimensions | None
     paths: tuple[CheckOutcome, ...]
     seconds: float
+    problems: tuple[str, ...] = ()
+    codes: tuple[str, ...] = ()
 
     @property
     def valid(self) -> bool:
-        """Every path valid on its adjusted device."""
-        return all(o.report.valid for o in self.paths)
+        """A device was dimensioned and every path is valid on its adjusted device."""
+        return self.dimensions is not None and all(o.report.valid for o in self.paths)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``robot check --json`` object of a programme (:func:`programme_to_json`)."""
@@ -83,12 +95,14 @@ def run_programme(prog: RobotProgramme, *,
     ``each(k, n)`` is called before path ``k`` of ``n`` is checked (a job's progress and
     cancel point).
 
+    A programme no device can be dimensioned for (module docstring) is the negative
+    verdict: no dimensions, no paths, the reason (naming ``programme[k]`` where one path
+    is the cause) in ``problems``.
+
     Raises
     ------
     DesignError
-        A path the pantograph cannot reach or a slider that reverses (naming
-        ``programme[k]``), or bounds no single device meets (naming the
-        ``dimensioning`` key).
+        Malformed settings (anything that is not a dimensioning verdict).
     """
     t0 = time.perf_counter()
     try:
@@ -96,7 +110,12 @@ def run_programme(prog: RobotProgramme, *,
                                    bounds=prog.bounds, allow_shift=prog.allow_shift,
                                    differential=prog.differential, n=prog.check.samples)
     except DesignError as exc:
-        raise _renamed(exc) from None
+        err = _renamed(exc)
+        msg = str(err)
+        code = next((c for phrase, c in DIMENSIONING_CODES if phrase in msg), None)
+        if code is None:
+            raise err from None
+        return ProgrammeOutcome(prog, None, (), time.perf_counter() - t0, (msg,), (code,))
     outs = []
     for st in dims.settings:
         if each is not None:
@@ -111,6 +130,7 @@ def run_programme(prog: RobotProgramme, *,
 
 
 def fixed_values(po: ProgrammeOutcome) -> dict[str, Any]:
+    assert po.dimensions is not None
     s = 1.0 / po.programme.scale
     d0 = po.dimensions.settings[0].device
     vals: dict[str, Any] = {"crank_axis": [po.dimensions.pivot[0] * s,
@@ -123,6 +143,7 @@ def fixed_values(po: ProgrammeOutcome) -> dict[str, Any]:
 
 
 def path_setting(po: ProgrammeOutcome, k: int) -> dict[str, Any]:
+    assert po.dimensions is not None
     s = 1.0 / po.programme.scale
     st = po.dimensions.settings[k]
     dev = st.device
@@ -140,6 +161,10 @@ def programme_to_json(po: ProgrammeOutcome) -> dict[str, Any]:
     (:func:`pedalpath.jobs.check_one.to_json`) per path with its ``setting``, ``valid``
     (all paths) and ``seconds``."""
     p = po.programme
+    if po.dimensions is None:  # the negative verdict: no device for this programme
+        return {"programme": True, "file": p.source, "title": p.title, "device": None,
+                "paths": [], "valid": False, "problems": list(po.problems),
+                "codes": list(po.codes), "seconds": po.seconds}
     s = 1.0 / p.scale
     pg, diff = p.pantograph, p.differential
     zlo, zhi = pg.height_limits()
