@@ -1,8 +1,10 @@
 """Benchmark: latency of ``POST /api/robot/check`` over loopback (issue 12).
 
 A real uvicorn server (its own process, one job worker) answers the default path
-(examples/dejong_default.toml) from 1 client and from 16 concurrent clients, then the same
-again while a synthesis job (examples/vilas_example1.toml) runs in the job pool.  Prints
+(examples/dejong_default.toml) from 1 client and from 16 concurrent clients, then with a new
+path every request (nothing cached can answer), then the default path again while synthesis
+jobs (examples/vilas_example1.toml on a 160 x 160 grid, three queued) keep the job worker
+busy.  Prints
 p50 / p95 / p99 [ms] and checks per second; the baseline measured in the same run is the
 check computed in this process without HTTP (``pedalpath.jobs.run``), and each p50 is also
 printed as a ratio to it.  Goals (issue 12, 2-core machine): p95 < 50 ms with 1 client,
@@ -47,16 +49,20 @@ def _pct(ts: list[float], q: float) -> float:
     return 1e3 * s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
 
 
-def _load(url: str, body: bytes, clients: int, total: int) -> tuple[list[float], float]:
-    """``total`` checks from ``clients`` keep-alive clients; (latencies [s], wall [s])."""
+def _load(url: str, body: bytes | list[bytes], clients: int,
+          total: int) -> tuple[list[float], float]:
+    """``total`` checks from ``clients`` keep-alive clients; (latencies [s], wall [s]).
+    ``body`` may be a list: request i of client c sends ``body[(c * per + i) % len]``."""
     per = max(1, total // clients)
+    bodies = body if isinstance(body, list) else [body]
 
-    def one(_: int) -> list[float]:
+    def one(ci: int) -> list[float]:
         out = []
         with httpx.Client(timeout=60) as c:
-            for _ in range(per):
+            for i in range(per):
                 t0 = time.perf_counter()
-                r = c.post(url, content=body, headers={"content-type": "application/json"})
+                r = c.post(url, content=bodies[(ci * per + i) % len(bodies)],
+                           headers={"content-type": "application/json"})
                 out.append(time.perf_counter() - t0)
                 assert r.status_code == 200, r.text
         return out
@@ -110,16 +116,30 @@ def main() -> None:
         for clients in (1, 16):
             ts, wall = _load(url, body, clients, a.requests)
             _report(f"{clients:2d} client(s)", ts, wall, base)
-        synth = tomllib.loads((ROOT / "examples" / "vilas_example1.toml").read_text())
-        synth["stage1"]["cells"] = [160, 160]  # long enough to outlast a scenario
+        # a different path every request (axes moved by 0.01 cm a step): nothing a cache
+        # of the server or the workers (the named-shape splines) could answer twice
+        varied = []
+        for k in range(a.requests):
+            d = json.loads(json.dumps(doc))
+            d["path"]["axes"] = [v + 0.01 * k for v in d["path"]["axes"]]
+            varied.append(json.dumps({"design": d}).encode())
         for clients in (1, 16):
-            job = httpx.post(base_url + "/api/jobs", json={"kind": "synth",
-                                                           "design": synth}).json()
+            ts, wall = _load(url, varied, clients, a.requests)
+            _report(f"{clients:2d} client(s), a new path each", ts, wall, base)
+        synth = tomllib.loads((ROOT / "examples" / "vilas_example1.toml").read_text())
+        synth["stage1"]["cells"] = [160, 160]
+        for clients in (1, 16):
+            # three queued behind one another keep the single job worker busy throughout
+            ids = [httpx.post(base_url + "/api/jobs", json={"kind": "synth", "design": synth})
+                   .json()["id"] for _ in range(3)]
             time.sleep(0.5)
             ts, wall = _load(url, body, clients, a.requests)
-            after = httpx.get(f"{base_url}/api/jobs/{job['id']}").json()["state"]
-            _report(f"{clients:2d} client(s), synthesis ({after} after)", ts, wall, base)
-            httpx.delete(f"{base_url}/api/jobs/{job['id']}")
+            states = [httpx.get(f"{base_url}/api/jobs/{i}").json()["state"] for i in ids]
+            busy = "running" in states
+            _report(f"{clients:2d} client(s), synthesis {'running' if busy else 'DONE'}", ts,
+                    wall, base)
+            for i in ids:
+                httpx.delete(f"{base_url}/api/jobs/{i}")
         print("goals: p95 < 50 ms with 1 client, < 250 ms with 16 (issue 12)")
     finally:
         proc.terminate()
