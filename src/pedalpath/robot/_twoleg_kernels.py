@@ -23,11 +23,19 @@ import math
 import numpy as np
 from numba import njit
 
-from pedalpath.robot._dyn_kernels import BLOWUP, NAN, NO_CLOSURE, OK, control
+from pedalpath.robot import _dyn_kernels as DK
+from pedalpath.robot._dyn_kernels import BLOWUP, NAN, NO_CLOSURE, OK
 
 #: LLVM fast-math flags that keep IEEE NaN/inf semantics (the guards test isfinite):
 #: contraction into FMAs, reassociation, reciprocal approximations allowed.
 _FM = {"contract", "reassoc", "arcp", "nsz"}
+
+#: The path controller (DeJong eq. (5)) compiled for these kernels, with their fast-math
+#: flags.  Not ``_dyn_kernels.control`` itself: numba 0.68 compiles a callee's first overload
+#: with the flags of the caller that needs it, so a two-leg run before any one-leg run gave
+#: the one-leg kernels a fast-math controller and moved their numbers in the 13th digit.
+#: Not cached: numba keys its cache by the Python function, which this shares with that one.
+_control = njit(error_model="numpy", fastmath=_FM)(DK.control.py_func)
 
 __all__ = ["BLOWUP", "NAN", "NO_CLOSURE", "OK", "leg_terms", "run_rk4_dependent"]
 
@@ -178,7 +186,7 @@ def _leg(p, ctl, ref, usr, c3s, s3s, th4, w3, w4):  # type: ignore[no-untyped-de
     c3 = 0.0
     c4 = 0.0
     if ctl[4] != 0.0:
-        c3, c4 = control(ctl, f, fp, th4, w3, w4)
+        c3, c4 = _control(ctl, f, fp, th4, w3, w4)
     if ctl[3] == 0.0:
         fx = 0.0
         fz = 0.0

@@ -8,21 +8,8 @@ import numpy as np
 from numba import njit
 
 from pedalpath.robot import _dyn_kernels as DK
+from pedalpath.robot._safety_kernels import _clamp, _plim  # the one-leg brake and drive limit
 from pedalpath.robot._twoleg_kernels import _leg
-
-
-@njit(cache=True)
-def _clamp(k, c, T, e, w):  # type: ignore[no-untyped-def]
-    """Elasto-plastic brake torque ``-clip(k e + c w, -T, T)`` (as _safety_kernels)."""
-    return min(T, max(-T, -(k * e + c * w)))
-
-
-@njit(cache=True)
-def _plim(tau, w, P):  # type: ignore[no-untyped-def]
-    """A drive's continuous power limit ``|tau| <= P / |w|`` (DeJong eq. (6); 0: none)."""
-    if P > 0.0 and abs(tau * w) > P:
-        return math.copysign(P / abs(w), tau)
-    return tau
 
 
 @njit(cache=True)
