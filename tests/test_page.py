@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+from _json_compare import without
+
 CHROMIUM = Path("/usr/bin/chromium")
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -27,11 +29,7 @@ TIMING = {"seconds", "file"}
 
 
 def _strip(d: object) -> object:
-    if isinstance(d, dict):
-        return {k: _strip(v) for k, v in d.items() if k not in TIMING}
-    if isinstance(d, list):
-        return [_strip(v) for v in d]
-    return d
+    return without(d, TIMING)
 
 
 def _need_browser() -> None:

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from _json_compare import without
 from pedalpath import __version__
 from pedalpath.server import Settings, create_app, tomlw
 
@@ -24,12 +25,7 @@ TIMING = {"seconds", "file", "wall_seconds", "total_seconds"}
 
 
 def _strip(d: object) -> object:
-    """The object without its timing fields and file name (they differ run to run)."""
-    if isinstance(d, dict):
-        return {k: _strip(v) for k, v in d.items() if k not in TIMING}
-    if isinstance(d, list):
-        return [_strip(v) for v in d]
-    return d
+    return without(d, TIMING)
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
+from _json_compare import without
 from pedalpath import jobs
 from pedalpath.server import Settings, create_app
 
@@ -23,11 +24,7 @@ TERMINAL = ("done", "failed", "cancelled")
 
 
 def _strip(d: object) -> object:
-    if isinstance(d, dict):
-        return {k: _strip(v) for k, v in d.items() if k not in TIMING}
-    if isinstance(d, list):
-        return [_strip(v) for v in d]
-    return d
+    return without(d, TIMING)
 
 
 def _load(name: str) -> dict[str, Any]:
