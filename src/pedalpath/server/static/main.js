@@ -167,7 +167,7 @@ function showDimensions(r) {
   box.classList.remove('stale');
   if (!d) {  // no crank arms fit this path (DeJong sec. 5.4.1): say why, show none
     const p = document.createElement('p');
-    p.textContent = `no crank arms fit this path: ${r.problems[0] || 'it cannot be dimensioned'}`;
+    p.textContent = 'no crank arms fit this path (the problems above say why)';
     box.replaceChildren(p);
     return;
   }
@@ -194,6 +194,7 @@ function showMotion(k, err) {
     state.motion = null;
     editor.drawDevice(null, 0);
     editor.drawContacts(null);
+    $('inertia').replaceChildren();  // the last design's curve is not this one's
     if (err.status === 422) highlightOutOfReach();
     return;
   }
