@@ -7,6 +7,7 @@ and what was expected.  Unknown keys are errors, never silently ignored.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 import os
@@ -402,29 +403,24 @@ def _parse_shape(table: Table, scale: float, name: str,
             kwargs[key] = table.get_float(key)
     table.expect(*SHAPES[shape])
     table.finish()  # an unknown key (a typo of a shape key) before "missing"
-    func = getattr(P, shape)
-    for pname, par in inspect.signature(func).parameters.items():
+    for pname, par in inspect.signature(getattr(P, shape)).parameters.items():
         if par.default is inspect.Parameter.empty and not table.has(pname):
             raise DesignError(f"{table.key(pname)}: missing; this key is required for "
                               f"shape {shape!r}", field=table.key(pname))
-    memo = (shape, name or shape, tuple(sorted(kwargs.items())))
-    hit = _SHAPE_PATHS.get(memo)
-    if hit is not None:  # paths are immutable: a sweep's samples share the one of its base
-        return hit
-    try:
-        path = func(name=name or shape, **kwargs)
+    try:  # paths are immutable: a sweep's samples share the one of their base
+        return _shape_path(shape, name or shape, tuple(sorted(kwargs.items())))
     except DesignError as exc:
         msg, k = str(exc), exc.field
         if k and msg.startswith(f"{k}: ") and table.has(k.split("[")[0]):
             # a shape keyword ("n", "axes[0]") named as the file's key ("path.n")
             raise DesignError(table.key(k) + msg[len(k):], field=table.key(k)) from None
         raise DesignError(f"{table.where}: {msg}", field=table.where) from None
-    _SHAPE_PATHS[memo] = path
-    while len(_SHAPE_PATHS) > 32:
-        del _SHAPE_PATHS[next(iter(_SHAPE_PATHS))]
-    return path
 
 
-#: The last named-shape paths made in this process, by shape, name and keyword values (the
-#: spline of a shape costs ~2.5 ms, half of reading a simulation design).
-_SHAPE_PATHS: dict[tuple[Any, ...], Any] = {}
+@functools.lru_cache(maxsize=32)
+def _shape_path(shape: str, name: str, kwargs: tuple[tuple[str, Any], ...]) -> Any:
+    """The named-shape path (the spline of a shape costs ~2.5 ms, half of reading a
+    simulation design; kept for the last 32 sets of values in this process)."""
+    from pedalpath import paths as P
+
+    return getattr(P, shape)(name=name, **dict(kwargs))

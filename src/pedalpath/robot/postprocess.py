@@ -62,7 +62,12 @@ def polyline_distance(vertices: ArrayLike, points: ArrayLike) -> FloatArray:
     return best
 
 
-def desired_path_error(path: PathLike, pedal: ArrayLike, *, every: int = 32) -> FloatArray:
+#: Samples between :func:`desired_path_error`'s exhaustive nearest-vertex searches.
+SEARCH_STRIDE = 32
+
+
+def desired_path_error(path: PathLike, pedal: ArrayLike, *,
+                       every: int = SEARCH_STRIDE) -> FloatArray:
     """Distance [m] of each pedal position from the desired ``path`` (its dense polyline).
 
     ``pedal`` is a trajectory (consecutive samples close together): the nearest vertex is

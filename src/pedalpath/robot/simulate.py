@@ -45,10 +45,10 @@ from pedalpath.robot.cases import path_spring_energy as path_spring_energy
 from pedalpath.robot.cases import state_derivative as state_derivative
 from pedalpath.robot.control import PathController, Theta4Reference
 from pedalpath.robot.device import Device, tau12_from_tau34
+from pedalpath.robot.postprocess import SEARCH_STRIDE, desired_path_error, turns
 from pedalpath.robot.postprocess import PathLike as PathLike
 from pedalpath.robot.postprocess import commanded_path_error as commanded_path_error
 from pedalpath.robot.postprocess import cycles as _cycles
-from pedalpath.robot.postprocess import desired_path_error, turns
 from pedalpath.robot.postprocess import polyline_distance as polyline_distance
 from pedalpath.robot.simresult import SimulationResult as SimulationResult
 from pedalpath.robot.stability import MAX_AUTO_RATE as MAX_AUTO_RATE
@@ -287,7 +287,7 @@ def simulate(
         What to do with an RK4 rate below the stable one (:func:`choose_rate`).
     post_window : int, optional
         Post-process only the last ``post_window`` complete cycles (from a sample index that
-        is a multiple of 32, the desired-path error's search stride, so those samples equal
+        is a multiple of the desired-path error's search stride, 32, so those samples equal
         a full run's to the last bit); the pedal, force, power, energy and path-error series
         are NaN before it.  :func:`pedalpath.robot.analysis.analyze` of that many cycles
         or fewer gives the full run's numbers.  None: every sample.
@@ -337,11 +337,6 @@ def simulate(
                    cycles_requested=float(cycles) if by_cycles else math.nan)
 
 
-#: Samples between the desired-path error's exhaustive nearest-vertex searches
-#: (:func:`pedalpath.robot.postprocess.desired_path_error`'s ``every``); a ``post_window``
-#: starts on a multiple of it.
-POST_STRIDE = 32
-
 
 def _assemble(p: FloatArray, device: Device, reference: Theta4Reference, user: UserForce,
               controller: PathController, t: FloatArray, states: FloatArray,
@@ -359,7 +354,7 @@ def _assemble(p: FloatArray, device: Device, reference: Theta4Reference, user: U
     if post_window is not None and cad.size:  # the start of SimulationResult.window
         c = max(1, min(int(post_window), cad.size))
         i0 = int(np.searchsorted(t, cs[cad.size - c], side="left"))
-        i0 -= i0 % POST_STRIDE
+        i0 -= i0 % SEARCH_STRIDE
     usr = np.ascontiguousarray(user.coefficients, dtype=float)
     out = np.full((t.size, PK.N_OUT), np.nan)
     PK.post_process(p, _ctl_vector(controller, True, 0.0), reference.packed(), usr,
@@ -377,7 +372,7 @@ def _assemble(p: FloatArray, device: Device, reference: Theta4Reference, user: U
     err_d = None
     if desired_path is not None:
         err_d = np.full(t.size, np.nan)
-        err_d[i0:] = desired_path_error(desired_path, pedal[i0:], every=POST_STRIDE)
+        err_d[i0:] = desired_path_error(desired_path, pedal[i0:])
     return SimulationResult(t, q, qd, th34, om34, tau34, tau12, tau_d, power, out[:, 4:6],
                             out[:, 6], pedal, out[:, 2:4], err_d, out[:, 10], out[:, 9],
                             out[:, 11], out[:, 12], cs, cad, steady, first, method, dt, n_rhs,
