@@ -4,8 +4,8 @@ Measures, in fresh processes on this machine, the wall-clock time of
 
 * the baselines, measured in the same run: ``python -c pass`` (the interpreter alone),
   ``python -c "import numpy"`` (the array library every model needs) and the *numba floor*,
-  a process that imports numba and calls one kernel loaded from its cache (what any command
-  running a compiled kernel pays before its own work),
+  a process that imports numba (what any command running a compiled kernel pays before its
+  own work; ``validate`` and ``robot check`` run none),
 * ``pedalpath --version`` (goal: under 0.2 s),
 * ``pedalpath validate examples/dejong_default.toml`` (goal: under 0.4 s; reads and checks
   the design, computes nothing, needs no compiled kernel),
@@ -46,11 +46,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
 EXAMPLE = "examples/dejong_default.toml"
-#: The numba floor: import numba, load one cached kernel and call it.
-NUMBA_FLOOR = ("import numpy as np\n"
-               "from pedalpath.paths import Path\n"
-               "p = Path.from_points([[0, 0], [1, 0], [1, 1], [0, 1]])\n"
-               "p.project_near(np.array([[0.5, -0.1]]), np.array([0.1]))\n")
+#: The numba floor: what any command that runs a compiled kernel pays before its own work
+#: (``robot check`` and ``validate`` run none).
+NUMBA_FLOOR = "import numpy, numba\n"
 GOALS = {"pedalpath --version": 0.2, "pedalpath validate": 0.4, "pedalpath robot check": 0.6}
 
 
@@ -63,13 +61,13 @@ def cli(*args: str) -> list[str]:
 COMMANDS: dict[str, list[str]] = {
     "python -c pass": [sys.executable, "-c", "pass"],
     "python -c 'import numpy'": [sys.executable, "-c", "import numpy"],
-    "numba floor (cached kernel)": [sys.executable, "-c", NUMBA_FLOOR],
+    "numba floor (import numba)": [sys.executable, "-c", NUMBA_FLOOR],
     "pedalpath --version": cli("--version"),
     "pedalpath --help": cli("--help"),
     "pedalpath validate": cli("validate", EXAMPLE),
     "pedalpath robot check": cli("robot", "check", EXAMPLE),
 }
-BASELINES = ("python -c pass", "python -c 'import numpy'", "numba floor (cached kernel)")
+BASELINES = ("python -c pass", "python -c 'import numpy'", "numba floor (import numba)")
 
 
 def env_for(src: Path, **extra: str) -> dict[str, str]:

@@ -1,5 +1,5 @@
-"""Path.project_near: the compiled Newton projection onto a closed spline (the pedal errors of
-the theta34 Fourier model, DeJong 2011 sec. 5.5, use it)."""
+"""Path.project_near: the Newton projection onto a closed spline (the pedal errors of the
+theta34 Fourier model, DeJong 2011 sec. 5.5, use it), against closed forms and dense searches."""
 
 from __future__ import annotations
 
@@ -9,16 +9,6 @@ import pytest
 from pedalpath.exceptions import DesignError
 from pedalpath.paths import shapes
 from pedalpath.robot.mechanism import fourier as F
-
-
-class _NumpyOnly:
-    """The same path seen without project_near (pedal_errors' vectorised numpy branch)."""
-
-    def __init__(self, p):
-        self.p = p
-
-    def evaluate(self, u, der=0):
-        return self.p.evaluate(u, der)
 
 
 @pytest.fixture(scope="module")
@@ -59,19 +49,32 @@ def test_matches_a_dense_search_and_the_numpy_newton(path):
     np.testing.assert_allclose(np.hypot(*(path.evaluate(u) - pts).T), d, atol=1e-15)
 
 
-def test_pedal_errors_compiled_equal_the_numpy_branch():
+def test_pedal_errors_are_the_distances_to_the_path():
+    """The path error of each Fourier model's pedal point is its distance to the desired
+    path (a dense search of 200 000 path points, refined 2000-fold around its best, bounds it
+    from above within ~1e-12)."""
     from pedalpath import jobs
 
     d = jobs.load_design("examples/dejong_default.toml", "robot_check")
     o = jobs.run("robot_check", d)
     jp = o.report.joint_path
+    grid = np.arange(200_000) / 200_000
+    dense = d.path.evaluate(grid)
+
+    def nearest(p):
+        j = np.argmin(np.hypot(*(dense - p).T))
+        fine = d.path.evaluate(grid[j] + np.linspace(-1, 1, 4001) / 200_000)
+        return np.min(np.hypot(*(fine - p).T))
+
     for k in (0, 1, 3, 6):
         m = F.fit_theta4_fourier(o.device, jp, k)
-        a, pa = F.pedal_errors(o.device, d.path, jp, m)
-        b, pb = F.pedal_errors(o.device, _NumpyOnly(d.path), jp, m)
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-15)
-        np.testing.assert_array_equal(pa, pb)
-        assert a.max() > 0  # a real error to compare, not two zeros
+        err, pointwise = F.pedal_errors(o.device, d.path, jp, m)
+        xm = F.pedal_from_theta34(o.device, jp.theta3, m.evaluate(jp.theta3))
+        np.testing.assert_allclose(pointwise, np.hypot(*(xm - jp.pedal).T), rtol=1e-12)
+        idx = np.argsort(err)[-5:]  # the largest errors, the ones the verdict reads
+        brute = np.array([nearest(xm[i]) for i in idx])
+        assert np.all(err[idx] <= brute + 1e-12) and np.all(brute - err[idx] < 1e-11)
+        assert err.max() > 0  # a real error to compare, not two zeros
 
 
 def test_one_start_per_point_is_required(path):

@@ -57,8 +57,36 @@ def test_each_command_imports_only_what_it_uses() -> None:
     assert "numpy" in seen["validate"]
     for absent in ("scipy", "numba", "matplotlib", "pedalpath.jobs.check_one"):
         assert absent not in seen["validate"], absent
-    # the check runs its compiled kernel (numba, which imports scipy itself) but draws no
-    # figure and needs no interpolation package
-    assert "numba" in seen["check"]
-    for absent in ("matplotlib", "scipy.interpolate"):
+    # the check is numpy only: no compiled kernel (numba costs ~0.6 s to import), no scipy,
+    # no figure
+    for absent in ("numba", "scipy", "matplotlib"):
         assert absent not in seen["check"], absent
+
+
+_ONE = """
+import contextlib, io, sys
+from pedalpath.cli import main
+with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+    try:
+        rc = main(sys.argv[2:])
+    except SystemExit as exc:
+        rc = exc.code
+names = ("validate", "synth", "demo", "new", "robot_check", "robot_simulate", "robot_faults")
+sys.stderr.write(repr((rc, [n for n in names if f"pedalpath.cli.{n}" in sys.modules])))
+"""
+
+
+def test_a_command_imports_only_its_own_sub_command_module() -> None:
+    """The parser of ``pedalpath validate FILE`` registers the validate command alone (its
+    usage errors and help are its own); a bad command word still lists every command."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+
+    def run(*argv: str) -> tuple[int, list[str]]:
+        r = subprocess.run([sys.executable, "-c", _ONE, "x", *argv], cwd=ROOT, env=env,
+                           capture_output=True, text=True, timeout=300, check=False)
+        return eval(r.stderr.strip().splitlines()[-1])  # noqa: S307 - our own repr
+
+    assert run("validate", EXAMPLE) == (0, ["validate"])
+    assert run("robot", "check", EXAMPLE) == (0, ["robot_check"])
+    rc, loaded = run("robot", "chek", EXAMPLE)
+    assert rc == 2 and set(loaded) == {"robot_check", "robot_simulate", "robot_faults"}

@@ -65,9 +65,26 @@ def _present(name: str) -> bool:
     return importlib.util.find_spec(f"pedalpath.cli.{name}") is not None
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full argument parser (every sub-command registered)."""
+def _wanted(names: Sequence[str], word: str | None, prefix: str = "") -> Sequence[str]:
+    """The modules of ``names`` to register for a command line whose sub-command is ``word``:
+    that one module when ``word`` names one, else all (for the help and the error that list
+    them)."""
+    mod = f"{prefix}{word}"
+    return (mod,) if word is not None and mod in names else names
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser: every sub-command registered, or, given the command line, only
+    the sub-command it names (each sub-command module imports what its parser needs: a
+    command answers sooner when the others are not imported)."""
     import importlib
+
+    words = [a for a in (argv or ()) if not a.startswith("-")][:2] if argv else []
+    first = words[0] if words else None
+    second = words[1] if len(words) > 1 and first == "robot" else None
+    if argv is None or (first is not None and first != "robot"
+                        and first not in COMMANDS + OPTIONAL_COMMANDS):
+        first = second = None
 
     parser = _Parser(
         prog="pedalpath",
@@ -78,12 +95,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action=_Version)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name in COMMANDS:
-        importlib.import_module(f"pedalpath.cli.{name}").add_parser(sub)
-    for name in OPTIONAL_COMMANDS:
-        if _present(name):
+    top = () if first == "robot" else _wanted(COMMANDS + OPTIONAL_COMMANDS, first)
+    for name in top:
+        if name in COMMANDS or _present(name):
             importlib.import_module(f"pedalpath.cli.{name}").add_parser(sub)
-    if ROBOT_COMMANDS:
+    if first in (None, "robot"):
         robot = sub.add_parser(
             "robot", help="the cyclic robot of DeJong et al. (2011): check, simulate, faults"
         )
@@ -91,7 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
             dest="robot_command", metavar="ROBOT_COMMAND", parser_class=_Parser
         )
         robot.set_defaults(func=None, _help=robot.print_help)
-        for name in ROBOT_COMMANDS:
+        for name in _wanted(ROBOT_COMMANDS, second, "robot_"):
             importlib.import_module(f"pedalpath.cli.{name}").add_parser(robot_sub)
     return parser
 
@@ -106,7 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv == ["--version"]:  # answered without importing the sub-command modules
         _Version(["--version"])(_Parser(prog="pedalpath"), argparse.Namespace(), None)
-    parser = build_parser()
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     if getattr(args, "func", None) is None:
         getattr(args, "_help", parser.print_help)()

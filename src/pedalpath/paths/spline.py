@@ -7,6 +7,7 @@ would double the start-up time of every command that reads a design).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -22,6 +23,54 @@ FloatArray = NDArray[np.float64]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # nodes/weights on [-1, 1]
 _SAMPLES_PER_SEGMENT = 16  # dense sampling for closest()
+
+def project_near(evaluate: Callable[[FloatArray, int], FloatArray], points: FloatArray,
+                 u0: FloatArray, *, iterations: int, max_step: float) -> tuple[FloatArray,
+                                                                                FloatArray]:
+    """Closest point of a closed curve ``evaluate(u, der)`` to each point, by Newton from ``u0``.
+
+    Minimises ``|c(u) - p|^2`` (the path error of a pedal point, DeJong 2011 sec. 5.5):
+    ``g = (c - p) . c'``, ``g' = c' . c' + (c - p) . c''``, ``u <- u - g / g'`` (no step where
+    ``g' <= 0``), each step clipped to ``max_step``, at most ``iterations`` steps; a point stops
+    once its own step is below 1e-14.  Vectorised over the points (numpy only: a command that
+    checks a path needs no compiled kernel).
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(u, der)`` -> shape ``(n, 2)`` [length / 1^der], periodic in u.
+    points : ndarray, shape (n, 2)
+        Points [length].
+    u0 : ndarray, shape (n,)
+        Start parameters.
+    iterations : int
+        Most Newton steps.
+    max_step : float
+        Largest step in u.
+
+    Returns
+    -------
+    (u, distance) : tuple of ndarray, shape (n,)
+        ``u`` not reduced mod 1; distance [length].
+    """
+    u = np.array(u0, dtype=float).reshape(-1)
+    active = np.arange(u.size)
+    for _ in range(iterations):
+        if active.size == 0:
+            break
+        ua, pa = u[active], points[active]
+        r = evaluate(ua, 0) - pa
+        d1, d2 = evaluate(ua, 1), evaluate(ua, 2)
+        g = np.einsum("ij,ij->i", r, d1)
+        gg = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
+        ok = gg > 0.0
+        step = np.where(ok, g / np.where(ok, gg, 1.0), 0.0)
+        np.clip(step, -max_step, max_step, out=step)
+        u[active] = ua - step
+        active = active[np.abs(step) >= 1e-14]
+    dist = np.hypot(*(evaluate(u, 0) - points).T)
+    return u, dist
+
 
 # --------------------------------------------------------------------------- Fourier
 
@@ -149,8 +198,7 @@ class Path:
 
         Newton on ``|c(u) - p|^2`` from ``u0`` (a local search: the caller's start must
         lie in the right basin), each step at most ``max_step`` (default ``2 / len(u0)``),
-        at most ``iterations`` steps (compiled:
-        :func:`pedalpath.paths._kernels.project_near`).
+        at most ``iterations`` steps (:func:`project_near`).
 
         Parameters
         ----------
@@ -168,19 +216,13 @@ class Path:
         (u, distance) : tuple of ndarray, shape (n,)
             ``u`` not reduced mod 1; distance [length].
         """
-        from pedalpath.paths._kernels import project_near
-
         P = np.ascontiguousarray(points, dtype=float).reshape(-1, 2)
         u = np.ascontiguousarray(u0, dtype=float).reshape(-1)
         if u.shape[0] != P.shape[0]:
             raise DesignError(f"u0: {u.shape[0]} parameters for {P.shape[0]} points; expected "
                               "one per point", field="u0")
         step = 2.0 / max(u.size, 1) if max_step is None else float(max_step)
-        sp = self._spline
-        uo, do = np.empty(u.size), np.empty(u.size)
-        project_near(np.ascontiguousarray(sp.x), np.ascontiguousarray(sp.c), P, u,
-                     int(iterations), step, uo, do)
-        return uo, do
+        return project_near(self.evaluate, P, u, iterations=int(iterations), max_step=step)
 
     def param_of_points(self) -> FloatArray:
         """Spline parameter u of each given point, shape (N,), u[0] = 0."""

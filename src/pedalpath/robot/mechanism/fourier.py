@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
+from pedalpath.paths.spline import project_near
 from pedalpath.robot.dynamics.control import Theta4Reference, fit_fourier
 from pedalpath.robot.mechanism.device import Device
 from pedalpath.robot.mechanism.jointpath import JointPath, PathLike, inverse_path
@@ -144,22 +145,8 @@ def pedal_errors(
     t3 = joint_path.theta3
     xm = pedal_from_theta34(device, t3, model.evaluate(t3))
     pointwise = np.hypot(*(xm - joint_path.pedal).T)
-    near = getattr(path, "project_near", None)
-    if near is not None:  # a spline Path: the same Newton projection, compiled
-        _u, dist = near(xm, joint_path.u, iterations=6)
-        return np.minimum(dist, pointwise), pointwise
-    u = joint_path.u.copy()
-    for _ in range(6):  # minimise |c(u) - xm|^2: (c - xm) . c' = 0
-        c, c1, c2 = path.evaluate(u), path.evaluate(u, 1), path.evaluate(u, 2)
-        r = c - xm
-        g = np.sum(r * c1, -1)
-        gg = np.sum(c1 * c1, -1) + np.sum(r * c2, -1)
-        step = np.where(gg > 0, g / np.where(gg > 0, gg, 1.0), 0.0)
-        step = np.clip(step, -2.0 / u.size, 2.0 / u.size)
-        u = u - step
-        if np.max(np.abs(step)) < 1e-14:
-            break
-    dist = np.hypot(*(path.evaluate(u) - xm).T)
+    _u, dist = project_near(path.evaluate, np.ascontiguousarray(xm), joint_path.u,
+                            iterations=6, max_step=2.0 / max(joint_path.u.size, 1))
     return np.minimum(dist, pointwise), pointwise
 
 
