@@ -29,7 +29,6 @@ def pytest_configure(config: pytest.Config) -> None:
 #: marks every test of a module or every parameter of a test).
 HEAVY: dict[str, float] = {
     "tests/test_docs_build.py::test_docs_build_with_warnings_as_errors": 58,  # Sphinx, -W
-    "tests/test_docs_build.py::test_math_is_served_by_the_site_itself": 5,
     "tests/test_demo.py::": 70,  # the quick demo (44 s set-up) and its report
     "tests/test_robot_faults.py::test_cli_json_and_exit_codes": 50,  # every scenario, twice
     "tests/test_robot_faults.py::test_two_leg_design_appends_the_two_leg_scenarios": 24,
