@@ -16,17 +16,7 @@ EXAMPLE = pathlib.Path(__file__).resolve().parents[1] / "examples" / "dejong_sec
 
 
 def _main(argv: list[str], monkeypatch: pytest.MonkeyPatch) -> int:
-    """Run the real dispatcher (pedalpath.cli.main) with ``robot simulate`` registered."""
-
-    def build() -> cli._Parser:
-        parser = cli._Parser(prog="pedalpath")
-        sub = parser.add_subparsers(dest="command", parser_class=cli._Parser)
-        robot = sub.add_parser("robot")
-        robot_simulate.add_parser(robot.add_subparsers(dest="robot_command",
-                                                       parser_class=cli._Parser))
-        return parser
-
-    monkeypatch.setattr(cli, "build_parser", build)
+    """Run the real dispatcher (pedalpath.cli.main)."""
     return cli.main(argv)
 
 

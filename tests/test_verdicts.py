@@ -196,6 +196,20 @@ def test_two_leg_cycles_are_whole_turns(tmp_path: Path,
     assert abs(mean_rpm - 90.0) > 1.0  # not 6 turns' time at the initial 90 rpm
 
 
+def test_a_supervised_two_leg_run_covers_the_same_whole_turns(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Dependent mode under ``[safety]``: the supervisor watches the run for as long as the
+    unsupervised run took for its whole turns (not the turns' time at the initial cadence)."""
+    d = _doc("hemiparetic.toml")
+    d["simulation"]["cycles"] = 4.0
+    d["safety"] = {}
+    rc, js = _run_json(["robot", "simulate", str(_write(tmp_path, d))], capsys)
+    sf = js["safety"]
+    assert js["turns"] == pytest.approx(4.0, abs=0.01) and sf["trips"] == []
+    assert sf["simulated_seconds"] == pytest.approx(js["simulated_seconds"], rel=1e-9)
+    assert abs(sf["simulated_seconds"] - 4.0 * 60.0 / 90.0) > 0.05
+
+
 # ----------------------------------------------------------------------------- body mass
 def test_body_mass_changes_nothing_under_a_power_scaled_force(
         short_run: dict, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

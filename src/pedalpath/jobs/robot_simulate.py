@@ -311,9 +311,11 @@ def _supervised(design: SimulationDesign, o: SimulationOutcome, sf: SafetySettin
         from pedalpath.robot.twoleg.faults_eval import design_legs
 
         left, right, shaft, opts = design_legs(design, legs)
-        return simulate_supervised_two_legs(
-            left, right, shaft, duration=s.turns * 2.0 * math.pi / s.initial_cadence,
-            **kw, **opts)
+        # as long as the unsupervised run took for its whole turns of the shared shaft (a
+        # duration at the initial cadence would be other turns where the shaft slows)
+        t = o.result.t
+        return simulate_supervised_two_legs(left, right, shaft, duration=float(t[-1] - t[0]),
+                                            **kw, **opts)
     from pedalpath.robot.safety.supervised import simulate_supervised
 
     if o.legs is None:
