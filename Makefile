@@ -1,8 +1,9 @@
 # pedalpath: two commands do all the set-up on a fresh clone (only python3 and pip needed).
 #   make demo      creates .venv, installs pedalpath with every extra, runs `pedalpath demo`
-#   make test      the same set-up, then ruff, mypy on src/ and the pytest suite less the
-#                  slow tests (those marked `slow`)
-#   make test-all  `make test`, then the slow tests (a fresh minimal install, long suites)
+#   make test      the same set-up, then ruff and the pytest suite less the slow tests
+#                  (those marked `slow`)
+#   make test-all  `make test`, then mypy on src/ (66 s on a cold cache) and the slow tests
+#                  (a fresh minimal install, long suites)
 #   make docs      the same set-up, then the Sphinx site into docs/_build/html
 PYTHON ?= python3
 VENV   := .venv
@@ -40,11 +41,11 @@ typecheck: $(STAMP)
 
 # the suite runs in parallel, one worker per core (pytest-xdist); the tests marked slow
 # (pyproject.toml, [tool.pytest.ini_options] markers) are left to test-all
-test: lint typecheck
+test: lint
 	$(BIN)/python -m pytest -n auto --dist worksteal -m "not slow"
 
-# after test (once, also in `make test test-all`): only the slow tests
-test-all: test
+# after test (once, also in `make test test-all`): the type check and only the slow tests
+test-all: test typecheck
 	$(BIN)/python -m pytest -n auto --dist worksteal -m slow
 
 # the Sphinx site into docs/_build/html (warnings are errors)

@@ -47,6 +47,18 @@ HEAVY: dict[str, float] = {
     "tests/test_synth_cli.py::test_out_for_a_driving_side_type_has_no_fig6": 11,
     "tests/test_robot_simulate_cli.py::test_out_writes_figures_and_gif": 11,
     "tests/test_cli_export.py::test_synth_": 30,  # Example 2 synthesised and exported
+    "tests/test_cli_export.py::test_robot_simulate_export": 11,
+    "tests/test_page.py::test_designer_page": 26,  # the other page tests stay
+    "tests/test_design_synth_bounds.py::test_a_far_pivot_exact_mechanism_is_recovered": 13,
+    "tests/test_robot_control.py::test_path_error_is_quasi_static_and_scales_as_one": 11,
+    "tests/test_jobs_simulate_extras.py::test_safety_two_legs_uses_the_two_leg_supervisor": 11,
+    "tests/test_jobs_simulate_extras.py::test_workout_cli_text_and_figure": 9,
+    "tests/test_robot_dynamics.py::test_adaptive_agrees_with_rk4": 9,
+    "tests/test_synth_cli.py::test_out_writes_the_figures_and_the_json": 9,
+    "tests/test_robot_design.py::test_cli_out_writes_figures_6_to_11": 7,
+    "tests/test_plots_fourbar.py::test_fig3_atlas_varies_one_parameter_per_panel": 7,
+    "tests/test_robustness_design.py::test_a_million_point_csv_is_refused": 6,  # the TOML
+    "tests/test_robustness_design.py::test_a_million_point_path_in_the_nth_paths": 7,  # stays
 }
 
 
