@@ -58,6 +58,11 @@ def _print(o: FaultsOutcome, out: TextIO) -> None:
     lim, b = o.case.limits, o.case.bounds
     I3 = o.case.device.differential.flywheel_inertia
     w(f"pedalpath robot faults: {o.design.simulation.robot.source or '(design)'}\n")
+    src = o.rating_sources
+    for j in ("4", "3"):
+        tq, pw = f"torque_rating_{j}", f"power_rating_{j}"
+        w(f"actuator {j} rating: {getattr(lim, tq):.4g} N m ({src.get(tq, 'given')}), "
+          f"{getattr(lim, pw):.4g} W ({src.get(pw, 'given')})\n")
     w(f"supervisor: actuator 4 {lim.torque_rating_4:.0f} N m / {lim.power_rating_4:.0f} W; "
       f"b_max {lim.damping_max:.1f} N m s (I3/b_max = {lim.time_constant(I3):.2f} s); "
       f"holding brakes {lim.hold_torque_3:.0f} / {lim.hold_torque_4:.0f} N m after "

@@ -21,12 +21,13 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from pedalpath.design.safety import FaultDesign
 from pedalpath.exceptions import DesignError
 from pedalpath.jobs import CancelFn, ProgressFn, check_cancel
+from pedalpath.jobs.fault_ratings import rating_sources, stated_ratings
 from pedalpath.jobs.robot_simulate import PathRefused, RefusedSimulation, _prepared
 from pedalpath.robot.dynamics.user import UserForceShape
 from pedalpath.robot.safety.faultcase import FaultCase
@@ -48,6 +49,7 @@ class FaultsOutcome:
     results: tuple[ScenarioResult, ...]
     seconds: float
     two_leg_results: tuple[Any, ...] = ()  # TwoLegScenarioResult of a dependent [legs] design
+    rating_sources: dict[str, str] = field(default_factory=dict)  # rating -> where from
 
     @property
     def passed(self) -> bool:
@@ -127,8 +129,9 @@ def run_faults(design: FaultDesign,
     shape = sd.user.model if isinstance(sd.user.model, UserForceShape) else None
     users = user_variants(user, shape=shape, joint_path=jp, center=sd.robot.path.centroid)
     sf = design.safety
+    over, stated = stated_ratings(sd, sf)
     case, probe = prepare_case(device, ref, users, sd.controller, desired_path=sd.robot.path,
-                               bounds=sf.bounds, limit_overrides=sf.limit_overrides,
+                               bounds=sf.bounds, limit_overrides=over,
                                direction=jp.direction,
                                initial_cadence=sd.simulation.initial_cadence, rate=sf.rate,
                                feedforward=sf.feedforward, theta3_start=float(jp.theta3[0]))
@@ -142,8 +145,9 @@ def run_faults(design: FaultDesign,
         left, right, shaft, opts = design_legs(sd, legs)
         two = run_two_leg_faults(left, right, shaft, duration=sf.duration, progress=progress,
                                  rate=sf.rate, bounds=sf.bounds, feedforward=sf.feedforward,
-                                 limit_overrides=sf.limit_overrides, **opts)
-    return FaultsOutcome(design, case, results, time.perf_counter() - t0, two)
+                                 limit_overrides=over, **opts)
+    sources = rating_sources(stated, None if sd.electrical is None else sd.electrical.layout)
+    return FaultsOutcome(design, case, results, time.perf_counter() - t0, two, sources)
 
 
 def _num(x: float) -> float | None:
@@ -206,6 +210,7 @@ def to_json(o: FaultsOutcome) -> dict[str, Any]:
         "file": o.design.simulation.robot.source,
         "passed": o.passed,
         "limits": _limits_json(lim),
+        "rating_sources": dict(o.rating_sources),
         "flywheel_time_constant_s": lim.time_constant(
             o.case.device.differential.flywheel_inertia),
         "bounds": {"path_error_m": b.path_error, "unpowered_path_error_m":

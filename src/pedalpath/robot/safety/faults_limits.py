@@ -27,6 +27,14 @@ USER_STOPPED_FRACTION = 0.3
 #: see the nominal user at the fastest and the slowest control loop; a trip needs a
 #: departure of 3x (path), 1.5x (speed) and 1.25x (cadence) from anything nominal.
 PATH_MARGIN, SPEED_MARGIN, CADENCE_MARGIN = 3.0, 1.5, 1.25
+#: Margins of the derived actuator ratings on the nominal run's peaks [-], used only where
+#: the design states neither drives nor ratings: torque 1.25 x the nominal peak (actuator 4
+#: also at least 1.1 x what the double-force user loads it with), power 2.5 x.  The
+#: paper's 470 W and 750 W motors (DeJong sec. 6.2) belong to its machine and are no floor:
+#: a design that wants them states them in ``[safety]`` or as drives.
+TORQUE_MARGIN, POWER_MARGIN = 1.25, 2.5
+#: The ratings :func:`default_limits` derives when the design does not state them.
+RATINGS = ("torque_rating_4", "power_rating_4", "torque_rating_3", "power_rating_3")
 
 
 def supervisor_path_error(run: FaultRun, device: Device,
@@ -81,11 +89,13 @@ def default_limits(case_device: Device, nominal: FaultRun, users: dict[str, User
 
     ``nominal`` and ``probes`` are runs of the nominal user from the initial cadence (the
     start-up transient included), at the control rates the scenarios use.
-    Actuator 4 is sized for a user pushing twice as hard: torque rating the larger of
-    1.25 x the nominal peak and 1.1 x the largest static torque of the double-force user on
-    4 along the path, power rating the larger of DeJong's 470 W (sec. 6.2) and 2.5 x the
-    nominal peak; actuator 3 (controller part): 1.25 x the
-    nominal peak torque and 750 W (sec. 6.2).  Eddy-current damper ``b_max`` = 8 x the
+    Ratings (only where the design states neither drives nor ``[safety]`` ratings, which
+    come in through ``overrides``; never the paper's motors as a floor): actuator 4 is sized
+    for a user pushing twice as hard, torque rating the larger of 1.25 x the nominal peak
+    and 1.1 x the largest static torque of the double-force user on 4 along the path, power
+    rating 2.5 x the nominal peak (:data:`TORQUE_MARGIN`, :data:`POWER_MARGIN`); actuator 3
+    (the controller part): 1.25 x the nominal peak torque (at least 1 N m) and 2.5 x the
+    nominal peak power (at least 10 W).  Eddy-current damper ``b_max`` = 8 x the
     nominal damping (``I3/b_max`` = 0.36 s for DeJong's 10 kg m^2 and 3.5 N m s).
     Holding brakes: 2 x (on 3) and 1.5 x (on 4) the largest torque the double-force user
     exerts on that shaft along the path (the brake on 3 also makes the category-0 stop:
@@ -123,6 +133,7 @@ def default_limits(case_device: Device, nominal: FaultRun, users: dict[str, User
     pk4 = float(np.max(np.abs(nominal.tau34[:, 1])))
     pp4 = float(np.max(np.abs(nominal.power34[:, 1])))
     pk3 = float(np.max(np.abs(nominal.tau34[:, 0])))
+    pp3 = float(np.max(np.abs(nominal.power34[:, 0])))
     est = max(float(np.max(supervisor_path_error(r, case_device, reference))) for r in runs)
     speed = max(float(np.max(r.pedal_speed)) for r in runs)
     cad = max(float(np.max(np.abs(r.omega34[:, 0]))) for r in runs)
@@ -130,10 +141,10 @@ def default_limits(case_device: Device, nominal: FaultRun, users: dict[str, User
     direction = int(overrides.get("direction", 1))
     pcyc = np.concatenate([cycle_powers(r, direction) for r in runs])
     kw: dict[str, float] = {
-        "torque_rating_4": max(1.25 * pk4, 1.1 * float(np.max(t4u))),
-        "power_rating_4": max(470.0, 2.5 * pp4),
-        "torque_rating_3": max(1.25 * pk3, 1.0),
-        "power_rating_3": 750.0,
+        "torque_rating_4": max(TORQUE_MARGIN * pk4, 1.1 * float(np.max(t4u))),
+        "power_rating_4": max(POWER_MARGIN * pp4, 10.0),
+        "torque_rating_3": max(TORQUE_MARGIN * pk3, 1.0),
+        "power_rating_3": max(POWER_MARGIN * pp3, 10.0),
         "damping_max": 8.0 * max(case_device.differential.damping, 0.5),
         "hold_torque_3": 2.0 * float(np.max(t3u)),
         "hold_torque_4": 1.5 * float(np.max(t4u)),
