@@ -295,12 +295,75 @@ def test_random_drags_agree_with_robot_check(server_url: str, tmp_path: Path) ->
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "a known bug: after some of the 24 drags of 6 shapes the page offers no design-file "
-    "download (POST /api/design/toml refuses the dragged design) within 30 s"))
 def test_many_random_drags_agree_with_robot_check(server_url: str, tmp_path: Path) -> None:
     _random_drags(server_url, tmp_path, ["ellipse", "superellipse", "stair_climber", "ski",
                                          "bicycle_circle", "d_stride"], 4, 2024)
+
+
+def _loop_js(server_url: str, script: str, arg: object) -> object:
+    """``script`` (an async function of the module ``loop`` and ``arg``) run in Chromium on
+    the page's own ``static/loop.js``."""
+    _need_browser()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        page = browser.new_page()
+        page.goto(server_url + "api/health")
+        out = page.evaluate(f"async (arg) => {{ const loop = await import('/static/loop.js'); "
+                            f"return ({script})(loop, arg); }}", arg)
+        browser.close()
+    return out
+
+
+def _server_reads(points: list[list[float]]) -> bool:
+    from pedalpath.exceptions import DesignError
+    from pedalpath.paths import validate_points
+
+    try:
+        validate_points(points)
+    except DesignError:
+        return False
+    return True
+
+
+def test_a_drag_keeps_the_loop_the_server_reads(server_url: str) -> None:
+    """A drag across the path stops where the loop would cross itself or a point would meet
+    its neighbour (a page that let it through sent a path every face refused as bad input:
+    no verdict to compare and no design file).  Oracle: the server's own reader,
+    ``validate_points``, on the loops the page's ``loop.js`` makes and judges."""
+    import random
+
+    rng = random.Random(7)
+    n = 72
+    base = [[round(25 * math.cos(2 * math.pi * k / n), 3),
+             round(50 + 11 * math.sin(2 * math.pi * k / n), 3)] for k in range(n)]
+    drags = [[rng.randrange(n), [rng.uniform(-40, 40), rng.uniform(30, 70)]] for _ in range(60)]
+    drags.append([18, [0.0, 30.0]])  # the top point pulled below the bottom (z = 39)
+    drags.append([18, list(base[19])])  # onto its neighbour
+    # random polygons, many of them crossing: loop.js's rule against the server's
+    polys = []
+    for _ in range(150):
+        m = rng.randrange(5, 12)
+        polys.append([[round(rng.uniform(0, 10), 3), round(rng.uniform(0, 10), 3)]
+                      for _ in range(m)])
+    got = _loop_js(server_url, """(loop, [base, drags, polys]) => ({
+        moved: drags.map(([i, to]) => { const q = base.slice(); q[i] = loop.clampMove(base, i, to); return q; }),
+        judged: polys.map((p) => loop.crossing(p) === null) })""", [base, drags, polys])
+    assert isinstance(got, dict)
+    held = 0
+    for (i, to), q in zip(drags, got["moved"], strict=True):
+        assert _server_reads(q), f"point {i} dragged to {to}: a loop the server refuses"
+        held += q[i] != [round(v, 3) for v in to]
+        assert all(q[k] == base[k] for k in range(n) if k != i)
+    assert 39.0 < got["moved"][-2][18][1] < 39.1 and got["moved"][-1][18] != base[19]
+    assert 2 <= held < len(drags)  # some drags held back, most go where they are pulled
+    judged = got["judged"]
+    accepted = [_server_reads(p) for p in polys]
+    # the page is as strict as the server or stricter: what it accepts, the server reads
+    assert all(a for a, j in zip(accepted, judged, strict=True) if j)
+    assert sum(judged) >= 10 and sum(accepted) < len(polys)  # both kinds of polygon seen
+    assert sum(a and not j for a, j in zip(accepted, judged, strict=True)) == 0
 
 
 def test_ok_is_the_exit_status(tmp_path: Path) -> None:

@@ -27,6 +27,8 @@ References
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -205,6 +207,11 @@ class FourierOrderError:
     max_pointwise_error: float
 
 
+def _worse(a: float, b: float) -> bool:
+    """Whether error ``a`` is worse than ``b`` (NaN worst of all)."""
+    return (math.isnan(a) and not math.isnan(b)) or a > b
+
+
 def choose_order(
     device: Device,
     path: PathLike,
@@ -234,7 +241,9 @@ def choose_order(
     -------
     model : Theta4Fourier
         The chosen model; if no order up to ``max_order`` meets ``tol``, the
-        most accurate one (compare its ``max_path_error`` with ``tol``).
+        most accurate one (compare its ``max_path_error`` with ``tol``; an order whose
+        error is NaN, its pedal out of the A-frame's reach, is never the most accurate
+        while another's is finite).
     table : tuple of FourierOrderError
         Orders 0..``max_order`` (stops early once the error falls below tol / 100).
     """
@@ -248,7 +257,9 @@ def choose_order(
     for k in range(top + 1):
         m = fit_theta4_fourier(device, jp, k, path)
         rows.append(FourierOrderError(k, 2 * k + 1, m.max_path_error, m.max_pointwise_error))
-        if best is None or m.max_path_error < best.max_path_error:
+        # a NaN error (the model's pedal leaves the A-frame's reach somewhere) is worse than
+        # any finite one: NaN compares false, and would keep an unassemblable order 0
+        if best is None or _worse(best.max_path_error, m.max_path_error):
             best = m
         if chosen is None and m.max_path_error <= tol:
             chosen = m

@@ -2,6 +2,7 @@
 // design's length unit; x fore-aft, z up).
 
 import { circle, clear, el, line, polyline, text } from './draw.js';
+import { clampMove, crossing, rounded } from './loop.js';
 
 export class Editor {
   constructor(svg, { onDrag, onSelect }) {
@@ -157,7 +158,10 @@ export class Editor {
     this.svg.setPointerCapture(ev.pointerId);
     this.selected = i;
     this.onSelect(i);
-    this.drag = { i, id: ev.pointerId, moved: false };
+    // a good loop stays good while dragged (the server reads no other); a bad one (an
+    // imported file) moves freely until it is mended
+    this.drag = { i, id: ev.pointerId, moved: false, tried: false,
+      good: crossing(this.points.map(rounded)) === null };
   }
 
   move(ev) {
@@ -165,7 +169,9 @@ export class Editor {
     const cur = document.getElementById('cursor');
     if (cur) cur.textContent = `x ${w[0].toFixed(1)}, z ${w[1].toFixed(1)} ${this.unit}`;
     if (!this.drag) return;
-    const p = this.snapped(w);
+    const want = rounded(this.snapped(w));
+    const p = clampMove(this.points, this.drag.i, want, this.drag.good);
+    if (p[0] !== want[0] || p[1] !== want[1]) this.drag.tried = true;  // held back
     const q = this.points[this.drag.i];
     if (q[0] === p[0] && q[1] === p[1]) return;  // no change: the path is not edited
     this.drag.moved = true;
@@ -179,10 +185,12 @@ export class Editor {
 
   release() {
     if (!this.drag) return;
-    const { moved } = this.drag;
+    const { moved, tried } = this.drag;
     this.drag = null;
     this.drawPath();
-    if (moved) this.onDrag(this.points, 'end');  // a click only selects the point
+    // a click only selects the point; a drag held where the loop would cross itself ends
+    // with the design unchanged, and still with a verdict for it
+    if (moved || tried) this.onDrag(this.points, 'end');
   }
 
   drawContacts(contacts) {
