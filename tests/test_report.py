@@ -182,6 +182,51 @@ def test_svg_figure_embedded(tmp_path: Path) -> None:
     assert base64.b64decode(uri.split(",", 1)[1]) == svg
 
 
+def _numbers(text: str, what: str) -> list[int]:
+    import re
+
+    return [int(n) for n in re.findall(rf"<b>{what} (\d+)\.</b>", text)]
+
+
+def test_extend_numbers_the_joined_page_as_if_built_in_one() -> None:
+    """Reports built apart (pickled through a worker process) and joined with ``extend``
+    render exactly as the same calls made on one report: figures and tables numbered 1, 2,
+    ... in page order, one anchor per section, a repeated title's anchor suffixed."""
+    import pickle
+
+    gif = gif_bytes(2)
+
+    def part_a(r: Report) -> Report:
+        return (r.section("Results").table(["x"], [[1.0]], caption="first")
+                .figure(gif, "a figure").table(["y"], [[2.0]], caption="second"))
+
+    def part_b(r: Report) -> Report:
+        return (r.section("Results").figure(gif, "b figure", source="paper Fig. 2")
+                .table(["z"], [[3]], caption="third").section("Closing").paragraph("end"))
+
+    whole = part_b(part_a(Report("joined", subtitle="s")))
+    head = Report("joined", subtitle="s")
+    a = pickle.loads(pickle.dumps(part_a(Report("a"))))
+    b = pickle.loads(pickle.dumps(part_b(Report("b"))))
+    joined = head.extend(a).extend(b)
+    text = joined.to_html(timestamp=False)
+    assert text == whole.to_html(timestamp=False)
+    assert _numbers(text, "Figure") == [1, 2] and _numbers(text, "Table") == [1, 2, 3]
+    assert '<figure id="fig1">' in text and '<figure id="fig2">' in text
+    assert text.index("a figure") < text.index("b figure")
+    p = Collect()
+    p.feed(text)
+    assert [a["href"] for t, a in p.tags if t == "a"] == ["#results", "#results-2",
+                                                          "#closing"]
+    assert [a["id"] for t, a in p.tags if t == "h2"] == ["results", "results-2", "closing"]
+    assert joined.n_figures == 2 and joined.n_tables == 3
+    assert "\x00" not in text
+    # the parts themselves are unchanged and still number from 1
+    assert _numbers(b.to_html(), "Figure") == [1] and _numbers(b.to_html(), "Table") == [1]
+    with pytest.raises(DesignError, match="other: str; expected a Report"):
+        head.extend("not a report")  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize(("call", "match"), [
     (lambda r: r.figure(b"not an image", "x"), "not a PNG"),
     (lambda r: r.figure(b"", "x"), "image: empty"),

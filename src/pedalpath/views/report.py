@@ -134,17 +134,26 @@ def _slug(text: str, taken: set[str]) -> str:
     return slug
 
 
+#: Stands for a figure's or table's number (or a section's anchor) in a block's HTML until
+#: :meth:`Report.to_html` numbers the blocks in page order (NUL never occurs in escaped text
+#: or base64).
+_NUM = "\x00n\x00"
+
+
 @dataclass(frozen=True)
 class _Block:
     kind: str
     html: str
+    title: str = ""  # a section's title (its anchor is made from it when the page renders)
 
 
 class Report:
     """Builder of a one-file HTML report.
 
     Each method appends a block and returns the report, so calls chain.  Nothing is
-    written until :meth:`write`.
+    written until :meth:`write`.  Figures and tables are numbered, and sections given their
+    anchors, when the page is rendered (:meth:`to_html`), in page order: reports built
+    apart (in other processes) and joined with :meth:`extend` number as one.
 
     Parameters
     ----------
@@ -163,17 +172,22 @@ class Report:
         self.subtitle = subtitle
         self.contents = contents
         self._blocks: list[_Block] = []
-        self._sections: list[tuple[str, str]] = []
-        self._slugs: set[str] = set()
-        self._figures = 0
-        self._tables = 0
 
     # ------------------------------------------------------------------ text
     def section(self, title: str) -> Report:
         """Start a section (an ``<h2>`` with an anchor, listed in the contents)."""
-        slug = _slug(title, self._slugs)
-        self._sections.append((slug, title))
-        self._blocks.append(_Block("section", f'<h2 id="{slug}">{html.escape(title)}</h2>'))
+        self._blocks.append(_Block("section", f'<h2 id="{_NUM}">{html.escape(title)}</h2>',
+                                   str(title)))
+        return self
+
+    def extend(self, other: Report) -> Report:
+        """Append every block of ``other`` (its sections, text, figures and tables) after
+        this report's; its title and subtitle are dropped.  Numbers and anchors follow the
+        joined page's order (a section title already present gets the anchor ``-2``)."""
+        if not isinstance(other, Report):
+            raise DesignError(f"other: {type(other).__name__}; expected a Report",
+                              field="other")
+        self._blocks.extend(other._blocks)
         return self
 
     def paragraph(self, text: str) -> Report:
@@ -258,14 +272,13 @@ class Report:
         if width is not None and not re.fullmatch(r"\d+(\.\d+)?(%|px|em|rem)", width):
             raise DesignError(f"width: {width!r}; expected a CSS width like '60%' or '480px'",
                               field="width")
-        self._figures += 1
         uri = f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
         style = f' style="width:{width}"' if width else ""
-        cap = f"<b>Figure {self._figures}.</b> {html.escape(caption)}"
+        cap = f"<b>Figure {_NUM}.</b> {html.escape(caption)}"
         if source:
             cap += f' <span class="source">(cf. {html.escape(source)})</span>'
         self._blocks.append(_Block("figure", (
-            f'<figure id="fig{self._figures}"><img src="{uri}" '
+            f'<figure id="fig{_NUM}"><img src="{uri}" '
             f'alt="{html.escape(alt if alt is not None else caption, quote=True)}"{style}>'
             f"<figcaption>{cap}</figcaption></figure>")))
         return self
@@ -302,10 +315,9 @@ class Report:
                 f'<td class="num">{html.escape(format_cell(c, digits))}</td>' if _is_number(c)
                 else f"<td>{html.escape(format_cell(c, digits))}</td>" for c in cells)
             body.append(f"<tr>{tds}</tr>")
-        self._tables += 1
         cap = ""
         if caption or source:
-            cap = f"<b>Table {self._tables}.</b> {html.escape(caption or '')}"
+            cap = f"<b>Table {_NUM}.</b> {html.escape(caption or '')}"
             if source:
                 cap += f' <span class="source">(cf. {html.escape(source)})</span>'
             cap = f"<caption>{cap}</caption>"
@@ -319,7 +331,31 @@ class Report:
     @property
     def n_figures(self) -> int:
         """Figures (and GIFs) added so far."""
-        return self._figures
+        return sum(b.kind == "figure" for b in self._blocks)
+
+    @property
+    def n_tables(self) -> int:
+        """Tables added so far."""
+        return sum(b.kind == "table" for b in self._blocks)
+
+    def _numbered(self) -> tuple[list[str], list[tuple[str, str]]]:
+        """The blocks' HTML with figures and tables numbered 1, 2, ... in page order and
+        unique section anchors; and the contents, ``(anchor, title)`` per section."""
+        count = {"figure": 0, "table": 0}
+        taken: set[str] = set()
+        sections: list[tuple[str, str]] = []
+        out = []
+        for b in self._blocks:
+            if b.kind == "section":
+                slug = _slug(b.title, taken)
+                sections.append((slug, b.title))
+                out.append(b.html.replace(_NUM, slug))
+            elif b.kind in count:
+                count[b.kind] += 1
+                out.append(b.html.replace(_NUM, str(count[b.kind])))
+            else:
+                out.append(b.html)
+        return out, sections
 
     def to_html(self, *, timestamp: bool = True) -> str:
         """The whole page as a string (``timestamp=False`` for byte-identical reruns)."""
@@ -336,11 +372,12 @@ class Report:
             meta = f"{meta} &middot; {stamp}" if meta else stamp
         if meta:
             parts.append(f'<p class="meta">{meta}</p>')
-        if self.contents and len(self._sections) > 1:
+        blocks, sections = self._numbered()
+        if self.contents and len(sections) > 1:
             items = "".join(f'<li><a href="#{s}">{html.escape(t)}</a></li>'
-                            for s, t in self._sections)
+                            for s, t in sections)
             parts.append(f"<nav><b>Contents</b><ol>{items}</ol></nav>")
-        parts += [b.html for b in self._blocks]
+        parts += blocks
         parts += [f"<footer>Generated by pedalpath {html.escape(__version__)}. "
                   "Self-contained page: every image is embedded.</footer>",
                   "</main>", "</body>", "</html>"]
