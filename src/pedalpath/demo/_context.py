@@ -103,6 +103,33 @@ class _Progress:
                 self.bar = None
 
 
+    @contextmanager
+    def overall(self, total: int, desc: str) -> Iterator[Callable[[str, float], None]]:
+        """A bar of the ``total`` stages finished (stages running in other processes); the
+        callback takes a finished stage's name and wall time and prints its line."""
+        bar: Any = None
+        if self.enabled:
+            import shutil
+
+            from tqdm import tqdm
+
+            width = min(100, shutil.get_terminal_size((80, 24)).columns)
+            bar = tqdm(total=total, desc=f"{desc:<22}", file=sys.stderr, unit="stage",
+                       leave=False, ncols=width,
+                       bar_format="{desc} {n_fmt}/{total_fmt}|{bar}| {elapsed}")
+
+        def done(name: str, seconds: float) -> None:
+            if bar is not None:
+                bar.write(f"{name:<22} done in {seconds:6.1f} s", file=sys.stderr)
+                bar.update(1)
+
+        try:
+            yield done
+        finally:
+            if bar is not None:
+                bar.close()
+
+
 class _Context:
     """State of one demo run: the staging folder, the report, the collected results."""
 

@@ -1,10 +1,20 @@
-"""The demo job: the stages in order, the closing sections and :func:`run_demo`."""
+"""The demo job: the stages in order, the closing sections and :func:`run_demo`.
+
+The stages are independent but for the scorecard, which scores the section 6 simulation
+and the fault runs: :data:`_TASKS` groups the stages that share objects, and the tasks run
+in worker processes (``jobs``), each into its own :class:`_Context` on the one staging
+folder (every stage writes files of its own names).  Each stage hands back its part of the
+page (:class:`_Part`), and the parts are joined in the order of :data:`_STAGES`, so the page
+and ``results.json`` do not depend on the number of workers or on which finished first.
+"""
 
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +32,7 @@ from pedalpath.io.output import dumps_json
 
 
 def _finish(ctx: _Context, versions: dict[str, str], stages: Sequence[StageTime],
-            quick: bool) -> dict[str, Any]:
+            quick: bool, jobs: int = 1) -> dict[str, Any]:
     """The closing sections (versions, settings, run times) and the results.json object."""
     rep = ctx.report
     rep.section("Versions, settings and run times")
@@ -40,6 +50,10 @@ def _finish(ctx: _Context, versions: dict[str, str], stages: Sequence[StageTime]
     ctx.table("times", ["stage", "wall time [s]"],
               [[s.name, s.seconds] for s in stages], "Run time per stage (the report itself "
               "is written after this table).")
+    if jobs > 1:
+        rep.paragraph(f"The stages ran in parallel, in {jobs} worker processes (pedalpath demo "
+                      f"--jobs {jobs}); each time is that stage's own wall time, so together "
+                      "they exceed the run's total.  --jobs 1 runs them one after another.")
     rep.paragraph("Reproduce any table with the command named in its section, run in the "
                   "folder of this page; every number shown is in results.json.")
     return {
@@ -67,6 +81,100 @@ _STAGES: tuple[tuple[str, Callable[[_Context, Callable[[float], None]], None]], 
 )
 
 
+#: Stages run in one process, in this order, sharing ``_Context.objects`` (the scorecard
+#: scores the simulation and the fault runs), longest first: a free worker takes the next.
+_TASKS: tuple[tuple[str, ...], ...] = (
+    ("safety faults", "robot simulate", "scorecard"),
+    ("synthesis: Example 1",),
+    ("energy",),
+    ("robot check",),
+    ("both legs",),
+    ("synthesis: Example 2",),
+)
+
+
+@dataclass
+class _Part:
+    """What one stage added to the page and to ``results.json`` (picklable)."""
+
+    label: str
+    seconds: float
+    report: Any  # a views.report.Report holding this stage's blocks only
+    runs: dict[str, Any] = field(default_factory=dict)
+    tables: list[dict[str, Any]] = field(default_factory=list)
+    extra: dict[str, Any] = field(default_factory=dict)
+    summary: dict[str, str] = field(default_factory=dict)
+
+
+def _run_task(stage_dir: Path, quick: bool, labels: Sequence[str],
+              bars: _Progress | None = None) -> list[_Part]:
+    """Run the stages ``labels`` in order into one context; each stage's part apart."""
+    from pedalpath.views.report import Report
+
+    fns = dict(_STAGES)
+    ctx = _Context(stage_dir, quick)
+    parts = []
+    for label in labels:
+        ctx.report, ctx.runs, ctx.tables = Report(label, contents=False), {}, []
+        ctx.extra, ctx.summary = {}, {}
+        t0 = time.perf_counter()
+        if bars is None:
+            fns[label](ctx, lambda _f: None)
+        else:
+            with bars.stage(label) as upd:
+                fns[label](ctx, upd)
+        parts.append(_Part(label, time.perf_counter() - t0, ctx.report, ctx.runs, ctx.tables,
+                           ctx.extra, ctx.summary))
+    return parts
+
+
+def default_jobs() -> int:
+    """Worker processes :func:`run_demo` uses by default: the CPUs this process may run on,
+    at most one per task."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, len(_TASKS)))
+
+
+def _run_parallel(stage_dir: Path, quick: bool, jobs: int,
+                  bars: _Progress) -> dict[str, _Part]:
+    """Every task of :data:`_TASKS` in ``jobs`` worker processes; the parts by label.
+
+    On any error the other workers are stopped (not left writing into the staging folder
+    that the caller removes) and the error is raised here.
+    """
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
+
+    # fork: a worker starts at once, with this process's modules (and a test's patches)
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    parts: dict[str, _Part] = {}
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
+    try:
+        pending = {pool.submit(_run_task, stage_dir, quick, labels) for labels in _TASKS}
+        with bars.overall(len(_STAGES), f"{len(_STAGES)} stages, {jobs} workers") as done:
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_EXCEPTION)
+                for fut in finished:
+                    for part in fut.result():  # a worker's error is raised here
+                        parts[part.label] = part
+                        done(part.label, part.seconds)
+    except BaseException:
+        # the executor has no public way to stop a running task: end its processes
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in procs:
+            proc.join()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+    return parts
+
+
 def _overview(ctx: _Context) -> None:
     rep = ctx.report
     rep.section("What this page shows")
@@ -82,7 +190,8 @@ def _overview(ctx: _Context) -> None:
         "results of the commands named in each section, on the design files in designs/.")
 
 
-def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True) -> DemoResult:
+def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True,
+             jobs: int | None = None) -> DemoResult:
     """Run both papers' examples and write ``out_dir/index.html`` and ``results.json``.
 
     Parameters
@@ -94,7 +203,13 @@ def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True)
         Reduced setting for tests: 8 simulated cycles instead of 16, 3 s fault scenarios,
         8-frame GIFs.
     progress : bool
-        Show a progress bar per stage on stderr (only when it is a terminal).
+        Show progress on stderr (only when it is a terminal): a bar per stage when the
+        stages run one after another, else a bar of the stages finished and a line per
+        stage as it finishes.
+    jobs : int, optional
+        Worker processes running the stages (1: one after another in this process; default
+        :func:`default_jobs`, the CPUs available).  The page and ``results.json`` are the
+        same for any number; only the run times differ.
 
     Returns
     -------
@@ -103,14 +218,22 @@ def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True)
     Raises
     ------
     DesignError
-        A design file or ``out_dir`` is unusable.  On any error nothing is written.
+        A design file, ``out_dir`` or ``jobs`` is unusable.  On any error nothing is
+        written.
     """
     from pedalpath.io.output import OutputDir, check_out_dir
 
     check_out_dir(str(out_dir), "--out")
+    if jobs is None:
+        jobs = default_jobs()
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        from pedalpath.exceptions import DesignError
+
+        raise DesignError(f"--jobs: {jobs!r}; expected a whole number of worker processes, "
+                          "at least 1", field="jobs")
+    jobs = min(jobs, len(_TASKS))
     t_all = time.perf_counter()
     bars = _Progress(progress)
-    stages: list[StageTime] = []
     ex = examples_dir()
     target = Path(out_dir)
     with OutputDir(target) as od:
@@ -119,14 +242,23 @@ def run_demo(out_dir: str | Path, *, quick: bool = False, progress: bool = True)
             od.path(f"designs/{name}.toml").write_text(design_text(name, quick, ex),
                                                        encoding="utf-8")
         _overview(ctx)
-        for label, fn in _STAGES:
-            t0 = time.perf_counter()
-            with bars.stage(label) as upd:
-                fn(ctx, upd)
-            stages.append(StageTime(label, time.perf_counter() - t0))
+        if jobs == 1:  # one context, the stages in page order
+            parts = {p.label: p
+                     for p in _run_task(ctx.dir, quick, [lb for lb, _ in _STAGES], bars)}
+        else:
+            parts = _run_parallel(ctx.dir, quick, jobs, bars)
+        stages: list[StageTime] = []
+        for label, _fn in _STAGES:  # the page in stage order, whichever finished first
+            part = parts[label]
+            ctx.report.extend(part.report)
+            ctx.runs.update(part.runs)
+            ctx.tables.extend(part.tables)
+            ctx.extra.update(part.extra)
+            ctx.summary.update(part.summary)
+            stages.append(StageTime(label, part.seconds))
         t0 = time.perf_counter()
         with bars.stage("report") as upd:
-            results = _finish(ctx, _versions(), stages, quick)
+            results = _finish(ctx, _versions(), stages, quick, jobs)
             upd(0.3)
             text = dumps_json(results)
             od.path("results.json").write_text(text + "\n", encoding="utf-8")
