@@ -291,7 +291,37 @@ def test_summary_names_every_stage_and_the_report(demo: Any) -> None:
     for st_ in demo.stages:
         assert st_.name in text
     assert text.rstrip().endswith(f"report: {demo.index}")
-    assert demo.seconds > sum(s.seconds for s in demo.stages) * 0.99
+    # the stages run side by side: the run lasts at least its longest stage, and no longer
+    # than all of them one after another (plus the set-up and the report)
+    longest = max(s.seconds for s in demo.stages)
+    assert longest < demo.seconds < sum(s.seconds for s in demo.stages) + 30.0
+
+
+def test_jobs_must_be_a_whole_number_of_workers(tmp_path: Path, capsys: Any) -> None:
+    from pedalpath import cli
+
+    out = tmp_path / "report"
+    assert cli.main(["demo", "--out", str(out), "--jobs", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--jobs: 0" in err and "at least 1" in err
+    assert not out.exists()
+
+
+def test_one_worker_writes_the_same_results(demo: Any, tmp_path: Path) -> None:
+    """The stages one after another in this process (``jobs=1``) give the results.json of
+    the stages in worker processes, to the last digit but for the wall times."""
+    from pedalpath.demo import run_demo
+
+    def untimed(results: dict[str, Any]) -> Any:
+        out = _drop(results)
+        out["tables"] = [{**t, "rows": [r for r in t["rows"] if not str(r[0]).startswith("time")]}
+                         for t in out["tables"] if t["key"] != "times"]
+        return out
+
+    one = run_demo(tmp_path / "one", quick=True, progress=False, jobs=1)
+    assert untimed(one.results) == untimed(demo.results)
+    assert [s.name for s in one.stages] == [s.name for s in demo.stages]
+    assert json.loads(one.results_json.read_text(encoding="utf-8")) == one.results
 
 
 def test_design_edits_touch_exactly_one_line() -> None:
