@@ -348,7 +348,8 @@ def test_a_drag_keeps_the_loop_the_server_reads(server_url: str) -> None:
         polys.append([[round(rng.uniform(0, 10), 3), round(rng.uniform(0, 10), 3)]
                       for _ in range(m)])
     got = _loop_js(server_url, """(loop, [base, drags, polys]) => ({
-        moved: drags.map(([i, to]) => { const q = base.slice(); q[i] = loop.clampMove(base, i, to); return q; }),
+        moved: drags.map(([i, to]) => {
+          const q = base.slice(); q[i] = loop.clampMove(base, i, to); return q; }),
         judged: polys.map((p) => loop.crossing(p) === null) })""", [base, drags, polys])
     assert isinstance(got, dict)
     held = 0
