@@ -187,6 +187,25 @@ class PeriodicCubic:
             raise ValueError(f"der: {der}; expected a derivative order >= 0")
         return out.reshape(uu.shape + self.c.shape[2:])  # type: ignore[no-any-return]
 
+    def jets(self, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Value, first and second derivative at the points ``u`` (shape ``(n,)``), each
+        shape ``(n, d)``: the expressions of :meth:`__call__` (the same numbers), with the
+        segment looked up once."""
+        w = np.asarray(u, dtype=float).reshape(-1)
+        w = w % self._period if self._x0 == 0.0 else self._x0 + (w - self._x0) % self._period
+        i = self.x.searchsorted(w, side="right")
+        i -= 1
+        h = (w - self._left.take(i, mode="clip"))[:, None]
+        k0, k1, k2, k3 = self._coef
+        c0 = k0.take(i, axis=0, mode="clip")
+        c1 = k1.take(i, axis=0, mode="clip")
+        c2 = k2.take(i, axis=0, mode="clip")
+        c3 = k3.take(i, axis=0, mode="clip")
+        hh = h * h
+        return (c3 + c2 * h + c1 * hh + c0 * (hh * h),
+                c2 + (c1 * h) * 2.0 + (c0 * (h * h)) * 3.0,
+                c1 * 2.0 + (c0 * h) * 6.0)
+
     def extrema_params(self, k: int) -> FloatArray:
         """Parameters u where component ``k`` has a zero derivative inside a segment.
 

@@ -25,8 +25,9 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)  # nodes/weights on [-1, 1]
 _SAMPLES_PER_SEGMENT = 16  # dense sampling for closest()
 
 def project_near(evaluate: Callable[[FloatArray, int], FloatArray], points: FloatArray,
-                 u0: FloatArray, *, iterations: int, max_step: float) -> tuple[FloatArray,
-                                                                                FloatArray]:
+                 u0: FloatArray, *, iterations: int, max_step: float,
+                 jets: Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
+                 | None = None) -> tuple[FloatArray, FloatArray]:
     """Closest point of a closed curve ``evaluate(u, der)`` to each point, by Newton from ``u0``.
 
     Minimises ``|c(u) - p|^2`` (the path error of a pedal point, DeJong 2011 sec. 5.5):
@@ -47,6 +48,9 @@ def project_near(evaluate: Callable[[FloatArray, int], FloatArray], points: Floa
         Most Newton steps.
     max_step : float
         Largest step in u.
+    jets : callable, optional
+        ``jets(u)`` -> ``evaluate(u, 0), evaluate(u, 1), evaluate(u, 2)`` in one call (the
+        same numbers, faster).
 
     Returns
     -------
@@ -59,8 +63,11 @@ def project_near(evaluate: Callable[[FloatArray, int], FloatArray], points: Floa
         if active.size == 0:
             break
         ua, pa = u[active], points[active]
-        r = evaluate(ua, 0) - pa
-        d1, d2 = evaluate(ua, 1), evaluate(ua, 2)
+        if jets is None:
+            c, d1, d2 = evaluate(ua, 0), evaluate(ua, 1), evaluate(ua, 2)
+        else:
+            c, d1, d2 = jets(ua)
+        r = c - pa
         g = np.einsum("ij,ij->i", r, d1)
         gg = np.einsum("ij,ij->i", d1, d1) + np.einsum("ij,ij->i", r, d2)
         ok = gg > 0.0
@@ -192,6 +199,12 @@ class Path:
         uu = np.mod(np.asarray(u, dtype=float), 1.0)
         return np.asarray(self._spline(uu, der), dtype=float)
 
+    def jets(self, u: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Point, first and second u-derivative at the points ``u`` (shape ``(n,)``; taken mod
+        1), each shape ``(n, 2)``: :meth:`evaluate` for ``der`` 0, 1 and 2 in one look-up."""
+        uu = np.mod(np.asarray(u, dtype=float).reshape(-1), 1.0)
+        return self._spline.jets(uu)  # type: ignore[no-any-return]
+
     def project_near(self, points: ArrayLike, u0: ArrayLike, *, iterations: int = 6,
                      max_step: float | None = None) -> tuple[FloatArray, FloatArray]:
         """Parameter and distance of the closest spline point to each point, near ``u0``.
@@ -222,7 +235,8 @@ class Path:
             raise DesignError(f"u0: {u.shape[0]} parameters for {P.shape[0]} points; expected "
                               "one per point", field="u0")
         step = 2.0 / max(u.size, 1) if max_step is None else float(max_step)
-        return project_near(self.evaluate, P, u, iterations=int(iterations), max_step=step)
+        return project_near(self.evaluate, P, u, iterations=int(iterations), max_step=step,
+                            jets=self.jets)
 
     def param_of_points(self) -> FloatArray:
         """Spline parameter u of each given point, shape (N,), u[0] = 0."""

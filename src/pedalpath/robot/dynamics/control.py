@@ -176,6 +176,16 @@ def fit_fourier(theta3: FloatArray, theta4: FloatArray,
     order : int
         Highest harmonic K.
     """
+    return fit_fourier_columns(*fourier_fit_matrix(theta3, order), theta4, order)
+
+
+def fourier_fit_matrix(theta3: FloatArray, order: int) -> tuple[FloatArray, FloatArray]:
+    """The weighted design matrix of :func:`fit_fourier` and its weights' square roots.
+
+    Columns ``[1, cos(k t), sin(k t)]`` for ``k = 1..order``, ``t = theta3 mod 2 pi``, each row
+    times ``sqrt(w)`` with ``w`` the trapezoid weights in theta3 (DeJong 2011, sec. 5.5).
+    Returns ``(A, sqrt(w))``, shapes ``(n, 2 order + 1)`` and ``(n,)``.
+    """
     t = np.mod(theta3, 2.0 * np.pi)
     srt = np.argsort(t)
     ts = t[srt]
@@ -185,7 +195,18 @@ def fit_fourier(theta3: FloatArray, theta4: FloatArray,
     k = np.arange(1, order + 1)
     A = np.concatenate([np.ones((t.size, 1)), np.cos(np.outer(t, k)), np.sin(np.outer(t, k))], 1)
     sw = np.sqrt(w)
-    coef, *_ = np.linalg.lstsq(A * sw[:, None], theta4 * sw, rcond=None)
+    return A * sw[:, None], sw
+
+
+def fit_fourier_columns(A: FloatArray, sw: FloatArray, theta4: FloatArray,
+                        order: int) -> tuple[float, FloatArray, FloatArray]:
+    """:func:`fit_fourier` of ``order`` harmonics from the matrix of a higher order ``top``
+    (:func:`fourier_fit_matrix`, ``A`` of ``2 top + 1`` columns): its columns 0, 1..order and
+    top + 1..top + order are the order's own matrix, so the fit is the same (DeJong 2011, sec.
+    5.5)."""
+    top = (A.shape[1] - 1) // 2
+    cols = np.r_[0:order + 1, top + 1:top + 1 + order]
+    coef = np.asarray(np.linalg.lstsq(A[:, cols], theta4 * sw, rcond=None)[0], dtype=np.float64)
     return float(coef[0]), coef[1 : order + 1], coef[order + 1 :]
 
 

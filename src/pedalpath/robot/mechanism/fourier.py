@@ -28,6 +28,7 @@ References
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,7 +36,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from pedalpath.exceptions import DesignError
 from pedalpath.paths.spline import project_near
-from pedalpath.robot.dynamics.control import Theta4Reference, fit_fourier
+from pedalpath.robot.dynamics.control import (
+    Theta4Reference,
+    fit_fourier,
+    fit_fourier_columns,
+    fourier_fit_matrix,
+)
 from pedalpath.robot.mechanism.device import Device
 from pedalpath.robot.mechanism.jointpath import JointPath, PathLike, inverse_path
 from pedalpath.robot.mechanism.slidercrank_maps import pedal_from_theta34
@@ -147,7 +153,8 @@ def pedal_errors(
     xm = pedal_from_theta34(device, t3, model.evaluate(t3))
     pointwise = np.hypot(*(xm - joint_path.pedal).T)
     _u, dist = project_near(path.evaluate, np.ascontiguousarray(xm), joint_path.u,
-                            iterations=6, max_step=2.0 / max(joint_path.u.size, 1))
+                            iterations=6, max_step=2.0 / max(joint_path.u.size, 1),
+                            jets=getattr(path, "jets", None))
     return np.minimum(dist, pointwise), pointwise
 
 
@@ -211,6 +218,42 @@ def _worse(a: float, b: float) -> bool:
     return (math.isnan(a) and not math.isnan(b)) or a > b
 
 
+#: Orders whose pedal errors :func:`choose_order` measures together (one projection of all
+#: their pedal points: numpy's per-call cost, not the points, dominates at 720 samples).
+_ORDER_BATCHES = ((0, 4), (4, 8), (8, None))
+
+
+def _fitted_orders(device: Device, path: PathLike, jp: JointPath,
+                   top: int) -> Iterator[Theta4Fourier]:
+    """:func:`fit_theta4_fourier` of orders 0..``top`` (DeJong 2011, sec. 5.5) in order, the
+    pedal errors of a batch of orders measured at once: the same numbers as one order at a
+    time (each point's Newton projection is its own)."""
+    t3, m = np.asarray(jp.theta3, dtype=float), jp.theta3.size
+    t4 = np.asarray(jp.theta4, dtype=float)
+    step = 2.0 / max(jp.u.size, 1)
+    A, sw = fourier_fit_matrix(t3, top)
+    # the series' terms at every sample, once for all orders (Theta4Reference.derivative's
+    # own expressions, the columns of a lower order a slice of these)
+    ph = np.arange(top + 1) * t3[:, None]
+    cos, sin = np.cos(ph), np.sin(ph)
+    for lo, hi in _ORDER_BATCHES:
+        ks = list(range(lo, top + 1 if hi is None else min(hi, top + 1)))
+        if not ks:
+            return
+        fits = [Theta4Fourier(*fit_fourier_columns(A, sw, t4, k)) for k in ks]
+        th4 = np.concatenate([cos[:, :f.order + 1] @ f.reference().cos
+                              + sin[:, :f.order + 1] @ f.reference().sin for f in fits])
+        xm = pedal_from_theta34(device, np.tile(t3, len(ks)), th4)
+        pw = np.hypot(*(xm - np.tile(jp.pedal, (len(ks), 1))).T)
+        _u, dist = project_near(path.evaluate, np.ascontiguousarray(xm),
+                                np.tile(jp.u, len(ks)), iterations=6, max_step=step,
+                                jets=getattr(path, "jets", None))
+        pe = np.minimum(dist, pw)
+        for i, f in enumerate(fits):
+            yield Theta4Fourier(f.a0, f.a, f.b, float(pe[i * m:(i + 1) * m].max()),
+                                float(pw[i * m:(i + 1) * m].max()))
+
+
 def choose_order(
     device: Device,
     path: PathLike,
@@ -253,8 +296,8 @@ def choose_order(
     chosen: Theta4Fourier | None = None
     best: Theta4Fourier | None = None
     top = min(int(max_order), (jp.n // 2 - 1) // 2)
-    for k in range(top + 1):
-        m = fit_theta4_fourier(device, jp, k, path)
+    for m in _fitted_orders(device, path, jp, top):
+        k = m.order
         rows.append(FourierOrderError(k, 2 * k + 1, m.max_path_error, m.max_pointwise_error))
         # a NaN error (the model's pedal leaves the A-frame's reach somewhere) is worse than
         # any finite one: NaN compares false, and would keep an unassemblable order 0
