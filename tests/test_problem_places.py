@@ -251,6 +251,56 @@ def test_path_problems_figure_marks_every_reversal() -> None:
         plt.close(fig)
 
 
+def _tilted_ellipse(axes: tuple[float, float], tilt_deg: float) -> dict[str, Any]:
+    return {"title": "tilted", "length_unit": "cm",
+            "path": {"shape": "ellipse", "center": [0.0, 50.0], "axes": list(axes),
+                     "tilt_deg": tilt_deg, "n": 72},
+            "dimensioning": {"pantograph_link_length": 70.0}}
+
+
+@pytest.mark.parametrize("doc", [
+    pytest.param(_tilted_ellipse((35.0, 5.0), -30.0), id="four reversals, two close"),
+    pytest.param(None, id="six reversals of a five-lobed loop"),
+])
+def test_problem_labels_cover_no_label_cross_or_legend(doc: dict[str, Any] | None) -> None:
+    """Every label of ``path_problems`` lies inside the axes and covers no other label, no
+    cross, no other text and not the legend (the drawn extents of the artists)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.text import Text
+
+    from pedalpath.views.plots import length_unit
+    from pedalpath.views.plots.workspace import fig_path_problems
+
+    if doc is None:
+        doc = converted("dejong_default", "mm")
+        doc["path"] = {"points": _wavy_mm()}
+    design = load_design(doc, "robot_check", base_dir=EXAMPLES)
+    o = run_check(design)
+    assert list(o.report.codes) == ["reversal"] and len(o.report.places[0]) >= 4
+    with length_unit(design.length_unit):
+        fig = fig_path_problems(design.path, o.report, (0.0, 0.7))
+    try:
+        r = fig.canvas.get_renderer()
+        (ax,) = fig.axes
+        labels = [t for t in ax.texts if (t.get_gid() or "").startswith("problem-label:")]
+        # each text's own extent (an annotation's get_window_extent adds its leader line)
+        others = [Text.get_window_extent(t, r) for t in ax.texts if t not in labels]
+        others.append(ax.get_legend().get_window_extent(r))
+        boxes = [Text.get_window_extent(t, r) for t in labels]
+        crosses = [ax.transData.transform((x, z)) for _c, x, z in _markers(fig)]
+        frame = ax.get_window_extent(r)
+        assert len(boxes) == len(crosses) == len(o.report.places[0])
+        for i, b in enumerate(boxes):
+            assert frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 <= b.y1 <= frame.y1
+            assert not any(b.overlaps(c) for c in boxes[:i] + others)
+            assert not any(b.x0 <= q[0] <= b.x1 and b.y0 <= q[1] <= b.y1 for q in crosses)
+    finally:
+        plt.close(fig)
+
+
 @pytest.mark.parametrize("unit", ["m", "mm"])
 def test_check_report_tables_use_the_files_unit(unit: str) -> None:
     """The text report's Fourier tolerance and error table are in the file's unit."""

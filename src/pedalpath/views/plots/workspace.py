@@ -69,18 +69,97 @@ def problem_label(code: str, place: Any) -> str:
     return f"{code} at u = {place.u:.3f}"
 
 
-def _draw_problems(ax: Any, report: ValidityReport) -> None:
+def _draw_problems(ax: Any, report: ValidityReport, xy: np.ndarray | None = None) -> None:
     """A cross at every place of every problem (``report.places``), labelled by
-    :func:`problem_label`; each marker's ``gid`` is ``problem:<code>``."""
-    first = True
-    for code, places in zip(report.codes, report.places, strict=False):
-        for p in places:
-            x, z = p.x * _k(), p.z * _k()
-            ax.plot([x], [z], ls="none", marker="X", ms=9, color="crimson", mec="k", mew=0.6,
-                    zorder=5, gid=f"problem:{code}", label="problems" if first else None)
-            ax.annotate(problem_label(code, p), (x, z), xytext=(6, 6),
-                        textcoords="offset points", fontsize=7, color="crimson", zorder=6)
-            first = False
+    :func:`problem_label`; each marker's ``gid`` is ``problem:<code>``.
+
+    Each label sits outside the closed path ``xy`` (drawn in the figure's unit), along the
+    path's outward normal at the nearest point, on a white ground with a leader to its
+    cross; :func:`_separate_labels` then moves labels that cover one another or a cross.
+    """
+    items = [(code, p.x * _k(), p.z * _k(), problem_label(code, p))
+             for code, places in zip(report.codes, report.places, strict=False)
+             for p in places]
+    if not items:
+        return
+    pts = np.array([[x, z] for _c, x, z, _t in items])
+    ring = np.asarray(xy, dtype=float) if xy is not None and len(xy) > 2 else None
+    if ring is not None:
+        # outward is to the right of travel on a counter-clockwise loop
+        area2 = float(np.sum(ring[:, 0] * np.roll(ring[:, 1], -1)
+                             - np.roll(ring[:, 0], -1) * ring[:, 1]))
+        turn = 1.0 if area2 >= 0 else -1.0
+    labels = []
+    for i, (code, x, z, text) in enumerate(items):
+        if ring is not None:
+            j = int(np.argmin(np.hypot(ring[:, 0] - x, ring[:, 1] - z)))
+            t = ring[(j + 1) % len(ring)] - ring[j - 1]
+            d = turn * np.array([t[1], -t[0]])
+        else:
+            d = np.array([x, z]) - pts.mean(axis=0)
+        n = float(np.hypot(*d))
+        d = d / n if n > 0 else np.array([0.7071, 0.7071])
+        ax.plot([x], [z], ls="none", marker="X", ms=9, color="crimson", mec="k", mew=0.6,
+                zorder=5, gid=f"problem:{code}", label="problems" if i == 0 else None)
+        a = ax.annotate(text, (x, z), xytext=(14.0 * d[0], 14.0 * d[1]),
+                        textcoords="offset points",
+                        ha="left" if d[0] >= -0.3 else "right",
+                        va="bottom" if d[1] >= -0.3 else "top", fontsize=7, color="crimson",
+                        zorder=6, bbox={"boxstyle": "round,pad=0.15", "fc": "white",
+                                        "ec": "none", "alpha": 0.85},
+                        arrowprops={"arrowstyle": "-", "color": "crimson", "lw": 0.5,
+                                    "shrinkA": 0, "shrinkB": 4})
+        a.set_gid(f"problem-label:{code}")
+        labels.append((a, d))
+    ax._pedalpath_problem_labels = labels  # read by _separate_labels after the layout
+
+
+def _separate_labels(fig: Any) -> None:
+    """Put each problem label at the first of its candidate places (14, 26 and 38 points
+    out, along its direction and turned by 35 and 70 degrees either way) where it covers no
+    earlier label, no other text, the legend and no problem's cross and stays inside the axes (measured on the drawn
+    figure, after its layout); a label with no such place keeps its first one."""
+    from matplotlib.text import Text
+
+    def text_box(t: Any) -> Any:  # the text and its ground, not the leader
+        return Text.get_window_extent(t, renderer)
+
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        labels = getattr(ax, "_pedalpath_problem_labels", None)
+        if not labels:
+            continue
+        frame = ax.get_window_extent(renderer)
+        crosses = [ax.transData.transform(a.xy) for a, _d in labels]
+        # the axes' other texts (the reach lines' names) and the legend are in the way too
+        fixed: list[Any] = [text_box(t) for t in ax.texts
+                            if all(t is not a for a, _d in labels)]
+        if ax.get_legend() is not None:
+            fixed.append(ax.get_legend().get_window_extent(renderer))
+        for a, d in labels:
+            first = a.xyann
+            for r in (14.0, 26.0, 38.0):
+                for turn in (0.0, 35.0, -35.0, 70.0, -70.0):
+                    c, s_ = math.cos(math.radians(turn)), math.sin(math.radians(turn))
+                    e = (c * d[0] - s_ * d[1], s_ * d[0] + c * d[1])
+                    a.xyann = (r * e[0], r * e[1])
+                    a.set_ha("left" if e[0] >= -0.3 else "right")
+                    a.set_va("bottom" if e[1] >= -0.3 else "top")
+                    box = text_box(a).expanded(1.05, 1.2)
+                    if (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0
+                            and box.y1 <= frame.y1
+                            and not any(box.overlaps(b) for b in fixed)
+                            and not any(box.x0 <= q[0] <= box.x1 and box.y0 <= q[1] <= box.y1
+                                        for q in crosses)):
+                        break
+                else:
+                    continue
+                break
+            else:
+                a.xyann = first
+                a.set_ha("left" if d[0] >= -0.3 else "right")
+                a.set_va("bottom" if d[1] >= -0.3 else "top")
+            fixed.append(text_box(a))
 
 
 def _closed(a: np.ndarray) -> np.ndarray:
@@ -184,13 +263,14 @@ def fig10_workspace(device: Device, path: PathLike, report: ValidityReport) -> A
     if report.joint_path is not None:
         pc = pedal_at_contacts(device, report.joint_path)
         ax.plot(pc[:, 0] * _k(), pc[:, 1] * _k(), "ko", mfc="w", label="contacts")
-    _draw_problems(ax, report)
+    _draw_problems(ax, report, xy * _k())
     verdict = "valid" if report.valid else "INVALID: " + ", ".join(sorted(set(report.codes)))
     ax.set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]", title=f"Workspace and path ({verdict})")
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=7, loc="best")
     ax.grid(alpha=0.3)
     fig.tight_layout()
+    _separate_labels(fig)
     return fig
 
 
@@ -208,13 +288,14 @@ def fig_path_problems(path: PathLike, report: ValidityReport,
             ax.axhline(z * _k(), color="0.5", lw=0.8, ls="--")
             ax.annotate(name, (0.01, z * _k()), xycoords=("axes fraction", "data"),
                         fontsize=7, color="0.4", va="bottom")
-    _draw_problems(ax, report)
+    _draw_problems(ax, report, xy * _k())
     ax.set(xlabel=f"x [{_u()}]", ylabel=f"z [{_u()}]",
            title="No crank arms fit the path: " + ", ".join(sorted(set(report.codes))))
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=7, loc="best")
     ax.grid(alpha=0.3)
     fig.tight_layout()
+    _separate_labels(fig)
     return fig
 
 
