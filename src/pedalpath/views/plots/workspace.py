@@ -117,8 +117,9 @@ def _draw_problems(ax: Any, report: ValidityReport, xy: np.ndarray | None = None
 def _separate_labels(fig: Any) -> None:
     """Put each problem label at the first of its candidate places (14, 26 and 38 points
     out, along its direction and turned by 35 and 70 degrees either way) where it covers no
-    earlier label, no other text, the legend and no problem's cross and stays inside the axes (measured on the drawn
-    figure, after its layout); a label with no such place keeps its first one."""
+    earlier label, no other text, the legend and no problem's cross and stays inside the
+    axes (measured on the drawn figure, after its layout); a label with no such place keeps
+    its first one."""
     from matplotlib.text import Text
 
     def text_box(t: Any) -> Any:  # the text and its ground, not the leader
