@@ -184,7 +184,18 @@ def fourier_fit_matrix(theta3: FloatArray, order: int) -> tuple[FloatArray, Floa
 
     Columns ``[1, cos(k t), sin(k t)]`` for ``k = 1..order``, ``t = theta3 mod 2 pi``, each row
     times ``sqrt(w)`` with ``w`` the trapezoid weights in theta3 (DeJong 2011, sec. 5.5).
-    Returns ``(A, sqrt(w))``, shapes ``(n, 2 order + 1)`` and ``(n,)``.
+
+    Parameters
+    ----------
+    theta3 : ndarray, shape (n,)
+        Samples over one cycle [rad].
+    order : int
+        Highest harmonic K.
+
+    Returns
+    -------
+    (A, sw) : tuple of ndarray
+        Shapes ``(n, 2 order + 1)`` and ``(n,)``.
     """
     t = np.mod(theta3, 2.0 * np.pi)
     srt = np.argsort(t)
@@ -203,7 +214,17 @@ def fit_fourier_columns(A: FloatArray, sw: FloatArray, theta4: FloatArray,
     """:func:`fit_fourier` of ``order`` harmonics from the matrix of a higher order ``top``
     (:func:`fourier_fit_matrix`, ``A`` of ``2 top + 1`` columns): its columns 0, 1..order and
     top + 1..top + order are the order's own matrix, so the fit is the same (DeJong 2011, sec.
-    5.5)."""
+    5.5).
+
+    Parameters
+    ----------
+    A, sw : ndarray
+        From :func:`fourier_fit_matrix` of an order ``top >= order``.
+    theta4 : ndarray, shape (n,)
+        Samples [rad].
+    order : int
+        Highest harmonic K of this fit.
+    """
     top = (A.shape[1] - 1) // 2
     cols = np.r_[0:order + 1, top + 1:top + 1 + order]
     coef = np.asarray(np.linalg.lstsq(A[:, cols], theta4 * sw, rcond=None)[0], dtype=np.float64)
