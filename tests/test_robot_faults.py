@@ -355,17 +355,20 @@ def _two_leg_doc():
 
 
 def test_two_leg_design_appends_the_two_leg_scenarios(two_leg_outcome):
-    """A dependent [legs] design runs the 13 one-leg scenarios and the 4 two-leg
-    ones (a user stops while the other pushes, an actuator 4 loses power, a foot leaves)."""
+    """A dependent [legs] design runs the 13 one-leg scenarios and the 5 two-leg
+    ones (a user stops while the other pushes, on either leg; an actuator 4 loses power; a
+    foot leaves)."""
     o, seen = two_leg_outcome
     out = o.to_dict()
     names = [s["name"] for s in out["scenarios"]]
-    assert len(names) == 13 + 4
+    assert len(names) == 13 + 5
     assert names[13:] == ["two_legs_nominal", "two_legs_one_user_stops",
-                          "two_legs_actuator4_power_loss", "two_legs_foot_leaves"]
+                          "two_legs_other_user_stops", "two_legs_actuator4_power_loss",
+                          "two_legs_foot_leaves"]
     two = {s["name"]: s for s in out["scenarios"][13:]}
     assert two["two_legs_nominal"]["trips"] == []
     for name, layer in (("two_legs_one_user_stops", "USER_STOPPED"),
+                        ("two_legs_other_user_stops", "USER_STOPPED"),
                         ("two_legs_actuator4_power_loss", "POWER_LOSS"),
                         ("two_legs_foot_leaves", "USER_LEFT")):
         trips = two[name]["trips"]
@@ -377,7 +380,7 @@ def test_two_leg_design_appends_the_two_leg_scenarios(two_leg_outcome):
         assert all("margin" in c and "reason" in c for c in s["checks"])
     fr = [f for f, _ in seen]
     assert fr == sorted(fr) and fr[-1] == 1.0 and all(0.0 <= f <= 1.0 for f in fr)
-    assert len(seen) == 13 + 4 + 1  # one report before each scenario, then "done"
+    assert len(seen) == 13 + 5 + 1  # one report before each scenario, then "done"
 
 
 def test_cli_prints_two_leg_trips(two_leg_outcome, tmp_path, capsys, monkeypatch):
@@ -391,13 +394,13 @@ def test_cli_prints_two_leg_trips(two_leg_outcome, tmp_path, capsys, monkeypatch
     monkeypatch.setattr(JF, "run_faults", lambda design, progress=None: got.append(design) or o)
     rc = _cli(["faults", str(f), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == (0 if o.passed else 1) and len(out["scenarios"]) == 17
+    assert rc == (0 if o.passed else 1) and len(out["scenarios"]) == 18
     assert got[0].legs is not None and got[0].legs.mode == "dependent"
     _cli(["faults", str(f)])
     text = capsys.readouterr().out
     leg = out["scenarios"][14]["faulted_leg"]
     assert f"{leg}:USER_STOPPED@" in text and "two_legs_foot_leaves" in text
-    assert f"{sum(s['passed'] for s in out['scenarios'])}/17 scenarios pass" in text
+    assert f"{sum(s['passed'] for s in out['scenarios'])}/18 scenarios pass" in text
 
 
 def test_out_of_reach_is_a_verdict_exit_1_with_the_reason(tmp_path, capsys):

@@ -122,6 +122,20 @@ def test_each_scenario_trips_its_layer_on_the_faulted_leg_and_passes(results, na
     assert r.run.books[-1, 2] < 0.0 and r.run.books[-1, 7] <= 0.0  # damper, brake: heat
 
 
+def test_the_stronger_legs_user_stopping_is_caught_on_that_leg(results):
+    """The same stop on the other (stronger) leg while the weak one pushes: USER_STOPPED on
+    that leg, first, after the event, and the shared machine stops."""
+    r = results["two_legs_other_user_stops"]
+    assert r.passed, [c for c in r.checks if not c.passed]
+    assert r.scenario.leg == 0 and r.scenario.user_events[0][1] == 0
+    leg, first, t = r.run.trips[0]
+    assert (leg, first) == (0, Layer.USER_STOPPED)
+    assert t >= r.scenario.user_events[0][0] - 1e-9
+    assert r.time_to_standstill <= BOUNDS.standstill_time
+    assert np.max(np.abs(r.run.zd[-1])) < BOUNDS.standstill_speed
+    assert r.run.balance_residual < 1e-6
+
+
 def test_power_loss_zeroes_that_legs_torque_and_the_machine_stops(results):
     r = results["two_legs_actuator4_power_loss"]
     t_loss = r.scenario.power_loss[0]
@@ -149,7 +163,9 @@ def test_json_has_the_one_leg_scenario_keys(results):
         d = r.to_json()
         json.dumps(d, allow_nan=False)
         assert ONE_LEG_KEYS <= set(d)
-        assert d["legs"] == "dependent" and d["faulted_leg"] == "right"
+        assert d["legs"] == "dependent"
+        assert d["faulted_leg"] == ("left" if d["name"] == "two_legs_other_user_stops"
+                                    else "right")
         assert all({"layer", "t_s", "leg"} <= set(t) for t in d["trips"])
         assert all({"margin", "reason"} <= set(c) for c in d["checks"])
         books = d["energy_books_j"]

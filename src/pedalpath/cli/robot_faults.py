@@ -6,7 +6,7 @@ Reads a simulation design file with an optional ``[safety]`` table
 simulate`` does, derives the supervisor's ratings and thresholds from a nominal probe run
 (unless the file gives them), runs the scenarios of
 :func:`pedalpath.robot.safety.faults.standard_scenarios` (a dependent two-leg design, ``[legs]``
-mode ``"dependent"``, adds the four two-leg scenarios of
+mode ``"dependent"``, adds the five two-leg scenarios of
 :func:`pedalpath.robot.twoleg.faults.two_leg_scenarios`, trips printed ``leg:LAYER@t``) and
 reports, per scenario: pass/fail
 against its criteria, max path error, max pedal speed, peak actuator-4 torque and power,

@@ -382,7 +382,8 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
                       event_time: float = 1.0, duration: float = 5.0
                       ) -> tuple[TwoLegScenario, ...]:
     """The dependent-mode scenarios on leg ``leg`` (default: the weaker one,
-    the smaller user work per cycle; the right on a tie), times [s].
+    the smaller user work per cycle; the right on a tie), times [s]; the user stopping is run
+    on the other leg too (``two_legs_other_user_stops``).
 
     The safety layers of DeJong sec. 3.9 on the coupled legs of sec. 5 (beyond the paper).
 
@@ -424,6 +425,11 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
         TwoLegScenario("two_legs_one_user_stops", f"the {side} leg's user stops pushing "
                        f"(stands on the pedal) while the {other} leg pushes", ds + 2.0, leg,
                        user_events=((event_time, leg, "static"),),
+                       expect_trip=(Layer.USER_STOPPED,), must_stop=True),
+        # the stronger leg stops too: a stop must be caught whichever leg it is on
+        TwoLegScenario("two_legs_other_user_stops", f"the {other} leg's user stops pushing "
+                       f"(stands on the pedal) while the {side} leg pushes", ds + 2.0,
+                       1 - leg, user_events=((event_time, 1 - leg, "static"),),
                        expect_trip=(Layer.USER_STOPPED,), must_stop=True),
         TwoLegScenario("two_legs_actuator4_power_loss", f"the {side} leg's actuator 4 loses "
                        "power at its peak torque", max(duration, tw + b.standstill_time + 0.5),
