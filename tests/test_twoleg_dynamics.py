@@ -13,6 +13,7 @@ import math
 from dataclasses import replace
 
 import numpy as np
+import pytest
 import sympy as sp
 
 from pedalpath.robot.dynamics import model as dyn
@@ -149,14 +150,19 @@ def test_kernel_accelerations_match_numpy_machine() -> None:
     pL, pR = TL.leg_params(LEFT), TL.leg_params(RIGHT)
     sh = np.array([I3, 3.5, math.pi, 200.0, 0.0, -1.0])
     out, extra = np.empty(6), np.empty(13)
-    for x in _states(np.random.default_rng(9), 6):
-        TK.deriv_dependent(pL, ctl, ref.packed(), u.coefficients, pR, ctl, ref.packed(),
-                           u.coefficients, sh, x, out, extra)
-        F = np.stack([u.evaluate(x[0]), u.evaluate(x[0] + math.pi)])
-        Q = TL.generalized_forces(pL, pR, x[:3], F, extra[:4], 3.5, x[3:])
-        a = TL.forward_dynamics(pL, pR, I3, x[:3], x[3:], Q)
-        np.testing.assert_allclose(out[3:], a, rtol=1e-9, atol=1e-9 * np.abs(a).max())
-        np.testing.assert_allclose(out[:3], x[3:])
+    rng = np.random.default_rng(9)
+    for x in _states(rng, 6):
+        for held in (False, True):  # eq. (5) at x, or torques held from a sample
+            tc = rng.normal(0.0, 50.0, 4)
+            TK.deriv_dependent(pL, ctl, ref.packed(), u.coefficients, pR, ctl, ref.packed(),
+                               u.coefficients, sh, x, out, extra, held, tc)
+            if held:
+                np.testing.assert_array_equal(extra[:4], tc)
+            F = np.stack([u.evaluate(x[0]), u.evaluate(x[0] + math.pi)])
+            Q = TL.generalized_forces(pL, pR, x[:3], F, extra[:4], 3.5, x[3:])
+            a = TL.forward_dynamics(pL, pR, I3, x[:3], x[3:], Q)
+            np.testing.assert_allclose(out[3:], a, rtol=1e-9, atol=1e-9 * np.abs(a).max())
+            np.testing.assert_allclose(out[:3], x[3:])
 
 
 def test_massless_unloaded_right_leg_reduces_to_one_leg_model() -> None:
@@ -217,3 +223,56 @@ def test_work_energy_balance_per_leg_and_total() -> None:
     E = TL.leg_energy(heavy, r.z, r.zd, 0)
     W = r.works[:, :3].sum(axis=1)
     assert np.max(np.abs(E - E[0] - W)) > 1e-4 * np.max(np.abs(r.works[:, 0]))
+
+
+@pytest.mark.parametrize(("rate", "counts"), [(500.0, None), (250.0, 2**17)])
+def test_sampled_controller_on_one_leg_is_the_one_leg_sampled_run(rate: float,
+                                                                  counts: int | None) -> None:
+    """The massless ghost right unit of the test above, the left leg's controller sampled
+    at ``rate`` from encoders of ``counts`` per turn (zero-order hold, backward-difference
+    rates): the left leg moves as the one-leg sampled run of the same controller."""
+    dev, jp, ref, path = feasibility_case()
+    u = fit_user_force(UserForceShape(), jp.theta3, jp.pedal, path.centroid, power=300.0,
+                       cadence=9.26)
+    c = PathController(2.0e5 * (rate / 1000.0) ** 2, 400.0 * rate / 1000.0,
+                       sample_rate=rate, encoder_counts=counts)
+    ghost = replace(dev, crank1=replace(dev.crank1, crank_mass=0.0, rod_mass=0.0,
+                                        slider_mass=0.0, crank_inertia=0.0, rod_inertia=0.0),
+                    crank2=replace(dev.crank2, crank_mass=0.0, rod_mass=0.0, slider_mass=0.0,
+                                   crank_inertia=0.0, rod_inertia=0.0),
+                    pantograph=Pantograph(10.0, 1.0, 0.0, None, 0.0, 0.0, 0.0),
+                    differential=Differential(0.0, 0.0, 1.0, 0.0))
+    left = TL.LegModel(dev, ref, u, c, path)
+    right = TL.LegModel(ghost, ref, UserForce.zero(), PathController(enabled=False))
+    th0 = float(jp.theta3[0])
+    r2 = TL.simulate_dependent(left, right, dev.differential, duration=1.0, theta3_start=th0,
+                               direction=jp.direction)
+    r1 = simulate(dev, ref, u, c, duration=1.0, theta3_start=th0, direction=jp.direction)
+    np.testing.assert_allclose(r2.legs[0].q, r1.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r2.legs[0].qd, r1.qd, rtol=0, atol=1e-7)
+    # the held torque: constant between samples, and what the one-leg kernel held
+    sub = int(round(1000.0 / rate))
+    tau = r2.ctrl[:-1, 1]
+    held = tau.reshape(-1, sub) if tau.size % sub == 0 else tau[: tau.size // sub * sub
+                                                                ].reshape(-1, sub)
+    assert np.all(held == held[:, :1])
+    np.testing.assert_allclose(r2.ctrl[:-1, 1], r1.tau34[:-1, 1], rtol=0, atol=1e-6)
+    # and it differs from continuous control by more than the tolerance above
+    cont = TL.simulate_dependent(replace(left, controller=PathController(c.stiffness,
+                                                                         c.damping)),
+                                 right, dev.differential, duration=1.0, theta3_start=th0,
+                                 direction=jp.direction)
+    assert np.max(np.abs(cont.legs[0].q - r2.legs[0].q)) > 1e-7
+
+
+def test_the_legs_of_one_machine_share_one_sample_rate() -> None:
+    from pedalpath.exceptions import DesignError
+
+    dev, jp, ref, path = feasibility_case()
+    a = TL.LegModel(dev, ref, UserForce.zero(), PathController(2e5, 400.0, sample_rate=500.0))
+    b = TL.LegModel(dev, ref, UserForce.zero(), PathController(2e5, 400.0, sample_rate=250.0))
+    with pytest.raises(DesignError, match=r"500 Hz \(left\) and 250 Hz \(right\)"):
+        TL.simulate_dependent(a, b, dev.differential, duration=0.01)
+    c = TL.LegModel(dev, ref, UserForce.zero(), PathController(2e5, 400.0, sample_rate=300.0))
+    with pytest.raises(DesignError, match="divisor of the integration rate"):
+        TL.simulate_dependent(c, c, dev.differential, duration=0.01)

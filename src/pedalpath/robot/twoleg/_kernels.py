@@ -210,10 +210,21 @@ def _leg(p, ctl, ref, usr, c3s, s3s, th4, w3, w4):  # type: ignore[no-untyped-de
     user force mapped by ``J_p^T`` (both through ``theta12 = A theta34``, eq. (1));
     ``P_user = (J_p^T F) . q'`` [W]; ``c3s, s3s`` are cos and sin of the unit's theta3.
     """
+    return _leg_held(p, ctl, ref, usr, c3s, s3s, th4, w3, w4, False, 0.0, 0.0)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _leg_held(p, ctl, ref, usr, c3s, s3s, th4, w3, w4, held, tc3,  # type: ignore[no-untyped-def]
+              tc4):
+    """:func:`_leg`, with the controller torques ``(tc3, tc4)`` held from the last sample
+    when ``held`` (a sampled controller, DeJong sec. 5.5 'at each timestep')."""
     f, fp, fx, fz = _series_cs(ref, usr, c3s, s3s)
     c3 = 0.0
     c4 = 0.0
-    if ctl[4] != 0.0:
+    if held:
+        c3 = tc3
+        c4 = tc4
+    elif ctl[4] != 0.0:
         c3, c4 = _control(ctl, f, fp, th4, w3, w4)
     if ctl[3] == 0.0:
         fx = 0.0
@@ -237,8 +248,11 @@ def _leg(p, ctl, ref, usr, c3s, s3s, th4, w3, w4):  # type: ignore[no-untyped-de
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
 def deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, out,
-                    extra):  # type: ignore[no-untyped-def]
+                    extra, held, tc):  # type: ignore[no-untyped-def]
     """State derivative ``out`` (6,) at ``y`` = (theta3, theta4L, theta4R, rates).
+
+    ``held``: the controller torques are ``tc`` = (tau3L, tau4L, tau3R, tau4R), held from
+    the last sample, instead of eq. (5) at ``y``.
 
     ``extra`` (13,) receives the controller torques (tau3L, tau4L, tau3R, tau4R), the
     shaft torques on the two wheels 3 (tauS_L, tauS_R), the powers (user L, controller L,
@@ -250,13 +264,14 @@ def deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, out,
     w0 = y[3]
     s3 = math.sin(y[0])
     c3 = math.cos(y[0])
-    aL, bL, cL, r3L, r4L, c3L, c4L, puL, sL = _leg(pL, ctlL, refL, usrL, c3, s3, y[1], w0,
-                                                   y[4])
+    aL, bL, cL, r3L, r4L, c3L, c4L, puL, sL = _leg_held(pL, ctlL, refL, usrL, c3, s3, y[1],
+                                                        w0, y[4], held, tc[0], tc[1])
     # the right unit's theta3 = theta3 + offset
     so = shaft[4]
     co = shaft[5]
-    aR, bR, cR, r3R, r4R, c3R, c4R, puR, sR = _leg(pR, ctlR, refR, usrR, c3 * co - s3 * so,
-                                                   s3 * co + c3 * so, y[2], w0, y[5])
+    aR, bR, cR, r3R, r4R, c3R, c4R, puR, sR = _leg_held(pR, ctlR, refR, usrR,
+                                                        c3 * co - s3 * so, s3 * co + c3 * so,
+                                                        y[2], w0, y[5], held, tc[2], tc[3])
     r3 = r3L + r3R - shaft[1] * w0  # damper b on the shaft
     iL = 1.0 / cL
     iR = 1.0 / cR
@@ -290,8 +305,17 @@ def deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, out,
 
 @njit(cache=True, error_model="numpy", nogil=True, fastmath=_FM)
 def run_rk4_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x0, dt, n_steps,
-                      states, torques, books):  # type: ignore[no-untyped-def]
+                      sub, quant, mem, states, torques,
+                      books):  # type: ignore[no-untyped-def]
     """Classical RK4 of the 6-state dependent robot for ``n_steps`` of ``dt`` [s].
+
+    ``sub`` > 0 samples each leg's controller every ``sub`` steps from its encoders of
+    theta1, theta2 (theta12 = theta34 by eq. (1), the right unit's theta3 offset by
+    ``shaft[2]``) quantized to ``quant[leg]`` [rad] (0: exact), with backward-difference
+    rates, and holds the torques (zero-order hold), as the one-leg kernel
+    :func:`pedalpath.robot.dynamics._kernels.run_rk4` does; ``sub`` = 0 is continuous
+    control.  ``mem`` (8,) = (previous readings theta1L, theta2L, theta1R, theta2R, held
+    tau3L, tau4L, tau3R, tau4R) carries the sampled controllers' memory (updated in place).
 
     ``states[k]`` = (theta3, theta4L, theta4R, and their rates) at step k; ``torques[k]``
     the controller and shaft torques (first six entries of ``extra`` of
@@ -311,21 +335,52 @@ def run_rk4_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x0, dt,
     e3 = np.empty(13)
     e4 = np.empty(13)
     vmax = shaft[3]
+    held = sub > 0
+    ts = dt * max(sub, 1)
+    tc = np.empty(4)
+    for i in range(4):
+        tc[i] = mem[4 + i]
     for i in range(6):
         states[0, i] = x[i]
     for i in range(7):
         books[0, i] = 0.0
     for k in range(n_steps):
-        s1 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x, k1, e1)
+        if held and k % sub == 0:
+            for leg in range(2):
+                ctl = ctlL if leg == 0 else ctlR
+                th3 = x[0] + (shaft[2] if leg == 1 else 0.0)
+                m1 = DK._quantize(th3 + x[1 + leg], quant[leg])
+                m2 = DK._quantize(th3 - x[1 + leg], quant[leg])
+                r1 = (m1 - mem[2 * leg]) / ts
+                r2 = (m2 - mem[2 * leg + 1]) / ts
+                mem[2 * leg] = m1
+                mem[2 * leg + 1] = m2
+                th3m = 0.5 * (m1 + m2)
+                if ctl[4] != 0.0:
+                    f, fp, _fx, _fz = _series_cs(refL if leg == 0 else refR,
+                                                 usrL if leg == 0 else usrR,
+                                                 math.cos(th3m), math.sin(th3m))
+                    tc[2 * leg], tc[2 * leg + 1] = _control(ctl, f, fp, 0.5 * (m1 - m2),
+                                                            0.5 * (r1 + r2), 0.5 * (r1 - r2))
+                else:
+                    tc[2 * leg] = 0.0
+                    tc[2 * leg + 1] = 0.0
+            for i in range(4):
+                mem[4 + i] = tc[i]
+        s1 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x, k1, e1,
+                             held, tc)
         for i in range(6):
             y[i] = x[i] + 0.5 * dt * k1[i]
-        s2 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, k2, e2)
+        s2 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, k2, e2,
+                             held, tc)
         for i in range(6):
             y[i] = x[i] + 0.5 * dt * k2[i]
-        s3 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, k3, e3)
+        s3 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, k3, e3,
+                             held, tc)
         for i in range(6):
             y[i] = x[i] + dt * k3[i]
-        s4 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, k4, e4)
+        s4 = deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, y, k4, e4,
+                             held, tc)
         for i in range(6):
             torques[k, i] = e1[i]
         for i in range(7):
@@ -343,7 +398,7 @@ def run_rk4_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x0, dt,
             return NAN, k
         if abs(x[3]) + max(abs(x[4]), abs(x[5])) > vmax:
             return BLOWUP, k + 1
-    deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x, k1, e1)
+    deriv_dependent(pL, ctlL, refL, usrL, pR, ctlR, refR, usrR, shaft, x, k1, e1, held, tc)
     for i in range(6):
         torques[n_steps, i] = e1[i]
     return OK, n_steps

@@ -339,6 +339,42 @@ def _pack(legs: tuple[LegModel, LegModel], gravity: float, blowup: float, w3: fl
     return ps, packs, x0
 
 
+def _samples_per_step(legs: tuple[LegModel, LegModel], rate: float) -> int:
+    """RK4 steps per control sample of the machine's one controller (0: continuous).
+
+    Both legs run on one controller (one shaft, DeJong sec. 5), so a sampled controller
+    samples both at the same rate, a whole number of RK4 steps (beyond the paper).
+    """
+    # a leg without a controller has no rate to agree on
+    rates = [leg.controller.sample_rate if leg.controller.enabled else None for leg in legs]
+    on = [leg.controller.enabled for leg in legs]
+    if on[0] and not on[1]:
+        rates[1] = rates[0]
+    elif on[1] and not on[0]:
+        rates[0] = rates[1]
+    if rates[0] is None and rates[1] is None:
+        if any(leg.controller.encoder_counts is not None for leg in legs):
+            raise DesignError("controller.encoder_counts: quantized encoders need a sampled "
+                              "controller in dependent mode; expected controller."
+                              "sample_rate_hz too", field="controller.sample_rate_hz")
+        return 0
+    if rates[0] != rates[1]:
+        def said(r: float | None) -> str:
+            return "continuous" if r is None else f"{r:g} Hz"
+
+        raise DesignError(f"controller.sample_rate_hz: {said(rates[0])} (left) and "
+                          f"{said(rates[1])} (right); expected one rate for the two legs of "
+                          "one machine",
+                          field="controller.sample_rate_hz")
+    sr = float(rates[0])  # type: ignore[arg-type]
+    sub = int(round(rate / sr))
+    if sub < 1 or abs(sub * sr - rate) > 1e-9 * rate:
+        raise DesignError(f"controller.sample_rate_hz: {sr:g} Hz; expected a divisor of the "
+                          f"integration rate simulation.rate_hz = {rate:g} Hz",
+                          field="controller.sample_rate_hz")
+    return sub
+
+
 def simulate_dependent(
     left: LegModel,
     right: LegModel,
@@ -384,7 +420,8 @@ def simulate_dependent(
     Raises
     ------
     DesignError
-        On bad arguments (a sampled controller is not supported here).
+        On bad arguments (a sampled controller: one rate for both legs, a divisor of
+        ``rate``).
     SimulationError
         On NaN, blow-up or an A-frame that cannot close.
     """
@@ -394,16 +431,20 @@ def simulate_dependent(
             raise DesignError(f"simulation.{name}: {v!r}; expected a finite positive number",
                               field=f"simulation.{name}")
     legs = (left, right)
-    for side, leg in zip(SIDES, legs, strict=True):
+    for leg in legs:
         leg.device.validate()
-        if leg.controller.sample_rate is not None or leg.controller.encoder_counts is not None:
-            raise DesignError(f"legs.{side}.controller: a sampled controller is not supported in "
-                              "dependent mode; expected continuous control (no sample_rate_hz/"
-                              "encoder_counts)", field=f"legs.{side}.controller")
     dt = 1.0 / rate
+    sub = _samples_per_step(legs, rate)
+    quant = np.array([leg.controller.quantum for leg in legs])
     n = max(1, int(round(duration * rate)))
     ps, packs, x0 = _pack(legs, gravity, blowup_speed, direction * initial_cadence,
                           theta3_start, offset)
+    mem0 = np.zeros(8)  # the readings one sample before the start, on the initial motion
+    for s_ in range(2):
+        th3 = x0[0] + (offset if s_ else 0.0)
+        for j, sign in enumerate((1.0, -1.0)):  # theta1,2 = theta3 +- theta4, eq. (1)
+            th = th3 + sign * x0[1 + s_] - (x0[3] + sign * x0[4 + s_]) * dt * max(sub, 1)
+            mem0[2 * s_ + j] = DK._quantize(th, quant[s_])
     sh = np.array([shaft.flywheel_inertia, shaft.damping, offset, blowup_speed,
                    math.sin(offset), math.cos(offset)])
     cap = int(MAX_CYCLE_STRETCH * n)
@@ -413,7 +454,7 @@ def simulate_dependent(
         torques = np.empty((n + 1, 6))
         books = np.empty((n + 1, 7))
         status, k = TK.run_rk4_dependent(ps[0], *packs[0], ps[1], *packs[1], sh, x0, dt, n,
-                                         states, torques, books)
+                                         sub, quant, mem0.copy(), states, torques, books)
         if status != DK.OK:
             raise SimulationError(_diagnose(status, k, k * dt, states[max(k - 1, 0)]))
         if cycles is None:
