@@ -8,6 +8,7 @@ import { Editor } from './editor.js';
 import { applyDesign, pantographOf, wireDifferential } from './form.js';
 import { robotDesign, SHAPES, setKey, getKey, shapeTable } from './presets.js';
 import { initSimulate } from './simulate.js';
+import { applySafety, initFaults } from './faults.js';
 import { initFourbar } from './fourbar.js';
 
 const $ = (id) => document.getElementById(id);
@@ -218,6 +219,7 @@ function animate(t) {
 function loadDesign(doc, label) {
   state.doc = doc;
   applyDesign(doc);
+  applySafety(doc);
   editor.unit = unit();
   $('units').textContent = `units: ${unit()} (x fore-aft, the user faces -x; z up from the rail)`;
   if (label) setPresetLabel(label);
@@ -284,6 +286,7 @@ async function importFile(file) {
 
 // ---------------------------------------------------------------------------- downloads
 function designKind() {
+  if (state.doc.safety) return 'robot_faults';
   return state.doc.user || state.doc.simulation || state.doc.controller ? 'robot_simulate' : 'robot_check';
 }
 
@@ -331,6 +334,7 @@ function wire() {
 
 const fourbar = initFourbar({ currentPath: () => state.doc.path, setResult: (r) => { state.lastResult = r; } });
 initSimulate({ design: () => state.doc, setResult: (r) => { state.lastResult = r; } });
+initFaults({ design: () => state.doc, setResult: (r) => { state.lastResult = r; } });
 
 async function start() {
   wire();
