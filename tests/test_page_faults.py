@@ -32,6 +32,21 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
 TIMING = {"seconds", "file"}
 #: A fault job of the page's default design: about 13 s on a 2-core machine.
 JOB_TIMEOUT_MS = 240_000
+#: The page's default design (presets.js robotDesign of the ellipse) as the Simulate panel's
+#: defaults complete it (simulate.js simulationDesign).
+PAGE_DOC: dict[str, Any] = {
+    "title": "pedalpath designer", "length_unit": "cm",
+    "path": {"name": "elliptical trainer", "shape": "ellipse", "center": [0, 50],
+             "axes": [25, 11], "tilt_deg": -6, "n": 72},
+    "dimensioning": {"pantograph_link_length": 70.0, "pantograph_ratio": 1.0, "rail_z": 0.0,
+                     "rod_ratio_min": 2.5, "rod_ratio_max": 12.0, "common_axis": True,
+                     "sides": [1, 1], "max_length": 300.0},
+    "check": {"samples": 720, "contact_tol": 0.01, "min_contact_separation_deg": 10.0,
+              "fourier_tol": 0.033},
+    "user": {"body_mass": 104, "power_w": 300, "peak_angle_deg": 225},
+    "masses": {"crank_mass": 2.0, "rod_mass": 1.5, "slider_mass": 1.0},
+    "simulation": {"cycles": 15, "analysis_cycles": 2},
+}
 
 
 def _need_browser() -> None:
@@ -190,9 +205,8 @@ def test_default_design_faults_agree_with_the_job(server_url: str, tmp_path: Pat
         page.screenshot(path=tmp_path / "faults.png", full_page=True)
         browser.close()
     # the document is the edited design with the fields' user and an empty [safety]
-    assert sent["safety"] == {}
-    assert sent["user"] == {"body_mass": 104, "power_w": 300, "peak_angle_deg": 225}
-    assert sent["path"]["shape"] == "ellipse"
+    # PAGE_DOC (the fast test's document) is this one: the fields' user, an empty [safety]
+    assert without(sent, {"title"}) == without({**PAGE_DOC, "safety": {}}, {"title"})
     want = _oracle(sent)
     assert without(result, TIMING) == without(want, TIMING)
     _compare(shown, want)
@@ -200,20 +214,39 @@ def test_default_design_faults_agree_with_the_job(server_url: str, tmp_path: Pat
 
 
 @pytest.mark.slow
-def test_a_tight_path_bound_fails_and_says_why(server_url: str) -> None:
-    """``[safety] path_error_bound_mm`` from the panel below the nominal run's path error:
-    every scenario whose powered path error exceeds it fails, with the check's reason."""
+def test_a_tight_path_bound_fails_and_says_why(server_url: str, tmp_path: Path) -> None:
+    """An imported design whose ``[safety] path_error_bound_mm`` is below the nominal run's
+    path error: its keys fill the panel, the job gets all of its ``[safety]``, and every
+    scenario whose powered path error exceeds the bound fails, with the check's reason."""
     _need_browser()
-    from playwright.sync_api import sync_playwright
+    import tomllib
 
+    from playwright.sync_api import expect, sync_playwright
+
+    from pedalpath.server import tomlw
+
+    safety = {"path_error_bound_mm": 0.05, "duration_s": 2.0, "standstill_time_s": 3.0}
+    f = tmp_path / "tight.toml"
+    f.write_text(tomlw.dumps({**PAGE_DOC, "title": "tight bound", "safety": safety}))
     errors: list[str] = []
     with sync_playwright() as p:
         browser, page = _page(p, server_url, errors)
-        page.fill("#fault-path-bound", "0.05")
-        page.fill("#fault-duration", "2")  # the shortest scenarios the loader accepts
+        n = page.evaluate("() => window.pp.verdicts")
+        page.set_input_files("#import", str(f))
+        page.wait_for_function(f"() => window.pp.verdicts > {n}", timeout=30_000)
+        expect(page.locator("#preset")).to_have_value("file:")
+        assert page.input_value("#fault-path-bound") == "0.05"
+        assert page.input_value("#fault-duration") == "2"
+        with page.expect_download() as dl:  # the design file keeps its [safety]
+            page.get_by_test_id("download-toml").click()
+        down = tmp_path / "design.toml"
+        dl.value.save_as(down)
         sent, result, shown = _run_faults(page)
         browser.close()
-    assert sent["safety"] == {"path_error_bound_mm": 0.05, "duration_s": 2}
+    text = down.read_text()
+    assert text.startswith("# pedalpath robot faults design")
+    assert tomllib.loads(text)["safety"] == safety
+    assert sent["safety"] == safety
     want = _oracle(sent)
     assert without(result, TIMING) == without(want, TIMING)
     _compare(shown, want)
@@ -226,6 +259,9 @@ def test_a_tight_path_bound_fails_and_says_why(server_url: str) -> None:
     assert "DeJong's simulated accuracy" in path["reason"]
     assert float(path["value"]) > 5e-5 and path["margin"].startswith("-")
     assert "nominal" in shown["verdict"].split("failing: ")[1]
+    stops = [c for s in shown["scenarios"] for c in s["checks"]
+             if c["name"] == "time to standstill [s]"]
+    assert stops and all(c["bound"] == "3.000" for c in stops)  # the file's other key
     assert errors == []
 
 
@@ -291,16 +327,7 @@ def test_the_server_accepts_the_fault_job_of_a_page_document() -> None:
 
     from pedalpath.server import Settings, create_app
 
-    doc = {"title": "pedalpath designer", "length_unit": "cm",
-           "path": {"name": "elliptical trainer", "shape": "ellipse", "center": [0, 50],
-                    "axes": [25, 11], "tilt_deg": -6, "n": 72},
-           "dimensioning": {"pantograph_link_length": 70.0, "pantograph_ratio": 1.0,
-                            "rail_z": 0.0, "rod_ratio_min": 2.5, "rod_ratio_max": 12.0,
-                            "common_axis": True, "sides": [1, 1], "max_length": 300.0},
-           "user": {"body_mass": 104, "power_w": 300, "peak_angle_deg": 225},
-           "masses": {"crank_mass": 2.0, "rod_mass": 1.5, "slider_mass": 1.0},
-           "simulation": {"cycles": 15, "analysis_cycles": 2},
-           "safety": {"path_error_bound_mm": 0.05}}
+    doc = {**PAGE_DOC, "safety": {"path_error_bound_mm": 0.05}}
     with TestClient(create_app(Settings(workers=1, queue_size=1))) as client:
         r = client.post("/api/design/toml", json={"kind": "robot_faults", "design": doc})
         assert r.status_code == 200, r.text
