@@ -355,18 +355,20 @@ def _two_leg_doc():
 
 
 def test_two_leg_design_appends_the_two_leg_scenarios(two_leg_outcome):
-    """A dependent [legs] design runs the 13 one-leg scenarios and the 5 two-leg
+    """A dependent [legs] design runs the 13 one-leg scenarios and the 7 two-leg
     ones (a user stops while the other pushes, on either leg; an actuator 4 loses power; a
-    foot leaves)."""
+    foot leaves; encoder noise on both legs; a dropout on one)."""
     o, seen = two_leg_outcome
     out = o.to_dict()
     names = [s["name"] for s in out["scenarios"]]
-    assert len(names) == 13 + 5
+    assert len(names) == 13 + 7
     assert names[13:] == ["two_legs_nominal", "two_legs_one_user_stops",
                           "two_legs_other_user_stops", "two_legs_actuator4_power_loss",
-                          "two_legs_foot_leaves"]
+                          "two_legs_foot_leaves", "two_legs_encoder_noise",
+                          "two_legs_dropout_20ms"]
     two = {s["name"]: s for s in out["scenarios"][13:]}
     assert two["two_legs_nominal"]["trips"] == []
+    assert two["two_legs_encoder_noise"]["trips"] == two["two_legs_dropout_20ms"]["trips"] == []
     for name, layer in (("two_legs_one_user_stops", "USER_STOPPED"),
                         ("two_legs_other_user_stops", "USER_STOPPED"),
                         ("two_legs_actuator4_power_loss", "POWER_LOSS"),
@@ -380,7 +382,7 @@ def test_two_leg_design_appends_the_two_leg_scenarios(two_leg_outcome):
         assert all("margin" in c and "reason" in c for c in s["checks"])
     fr = [f for f, _ in seen]
     assert fr == sorted(fr) and fr[-1] == 1.0 and all(0.0 <= f <= 1.0 for f in fr)
-    assert len(seen) == 13 + 5 + 1  # one report before each scenario, then "done"
+    assert len(seen) == 13 + 7 + 1  # one report before each scenario, then "done"
 
 
 def test_cli_prints_two_leg_trips(two_leg_outcome, tmp_path, capsys, monkeypatch):
@@ -394,13 +396,13 @@ def test_cli_prints_two_leg_trips(two_leg_outcome, tmp_path, capsys, monkeypatch
     monkeypatch.setattr(JF, "run_faults", lambda design, progress=None: got.append(design) or o)
     rc = _cli(["faults", str(f), "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == (0 if o.passed else 1) and len(out["scenarios"]) == 18
+    assert rc == (0 if o.passed else 1) and len(out["scenarios"]) == 20
     assert got[0].legs is not None and got[0].legs.mode == "dependent"
     _cli(["faults", str(f)])
     text = capsys.readouterr().out
     leg = out["scenarios"][14]["faulted_leg"]
     assert f"{leg}:USER_STOPPED@" in text and "two_legs_foot_leaves" in text
-    assert f"{sum(s['passed'] for s in out['scenarios'])}/18 scenarios pass" in text
+    assert f"{sum(s['passed'] for s in out['scenarios'])}/20 scenarios pass" in text
 
 
 def test_out_of_reach_is_a_verdict_exit_1_with_the_reason(tmp_path, capsys):

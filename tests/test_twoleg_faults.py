@@ -136,6 +136,30 @@ def test_the_stronger_legs_user_stopping_is_caught_on_that_leg(results):
     assert r.run.balance_residual < 1e-6
 
 
+def test_encoder_faults_on_the_legs(results):
+    """Noise and quantization on both legs' encoders, a 20 ms loss of the weak leg's: no
+    layer trips and both stay within the bounds; the dropout run is the nominal run up to
+    the dropout (the same numbers), then the faulted leg's error grows while the other's
+    barely moves."""
+    nom = results["two_legs_nominal"].run
+    noisy = results["two_legs_encoder_noise"]
+    assert noisy.passed and noisy.run.trips == ()
+    e_nom, e_noisy = (float(np.max(r.path_error)) for r in (nom, noisy.run))
+    assert e_nom < e_noisy < 2e-3  # DeJong sec. 6.2: "less than 2 mm"
+    drop = results["two_legs_dropout_20ms"]
+    assert drop.passed and drop.run.trips == ()
+    t0, length = drop.scenario.dropout
+    leg = drop.scenario.leg
+    before = drop.run.t < t0 - 1e-9
+    np.testing.assert_array_equal(drop.run.z[before], nom.z[before])
+    during = (drop.run.t >= t0) & (drop.run.t <= t0 + length + 0.03)
+    grew = np.max(drop.run.path_error[during, leg] - nom.path_error[during, leg])
+    other = np.max(np.abs(drop.run.path_error[during, 1 - leg]
+                          - nom.path_error[during, 1 - leg]))
+    assert grew > 1e-4 and other < 0.2 * grew
+    assert float(np.max(drop.run.path_error)) < BOUNDS.path_error
+
+
 def test_power_loss_zeroes_that_legs_torque_and_the_machine_stops(results):
     r = results["two_legs_actuator4_power_loss"]
     t_loss = r.scenario.power_loss[0]

@@ -261,4 +261,4 @@ def run(design: FaultDesign, *, progress: ProgressFn | None = None,
 #: fraction).
 N_SCENARIOS = 14
 #: Scenarios of :func:`pedalpath.robot.twoleg.faults.two_leg_scenarios` (dependent [legs]).
-N_TWO_LEG_SCENARIOS = 5
+N_TWO_LEG_SCENARIOS = 7

@@ -106,7 +106,10 @@ class TwoLegScenario:
     ``user_events``: ``(time, leg, user name)`` switches of one leg's force (the names of
     :func:`pedalpath.robot.safety.faults.user_variants`); ``power_loss``: ``(time, leg)`` that
     leg's actuator 4 loses its supply; ``expect_trip``: one of these layers must trip on
-    ``leg`` (empty: nothing may trip); ``must_stop``: standstill within the bound.
+    ``leg`` (empty: nothing may trip); ``must_stop``: standstill within the bound;
+    ``encoder_counts`` / ``encoder_noise`` [rad]: both legs' encoders quantized and noisy;
+    ``dropout``: ``(time, length)`` of a loss of ``leg``'s encoder readings (as the one-leg
+    scenarios, :class:`pedalpath.robot.safety.faultcase.Scenario`).
     """
 
     name: str
@@ -117,3 +120,6 @@ class TwoLegScenario:
     power_loss: tuple[float, int] | None = None
     expect_trip: tuple[Layer, ...] = ()
     must_stop: bool = False
+    encoder_counts: int | None = None
+    encoder_noise: float = 0.0
+    dropout: tuple[float, float] | None = None

@@ -42,10 +42,10 @@ from pedalpath.robot.dynamics import _kernels as DK
 from pedalpath.robot.dynamics import model as dyn
 from pedalpath.robot.dynamics.stability import effective_inertia
 from pedalpath.robot.safety._kernels import B_ANCHOR, B_C, B_K, B_ON, B_T, N_BRAKE
-from pedalpath.robot.safety.faultcase import FaultBounds, FaultCase
+from pedalpath.robot.safety.faultcase import FaultBounds, FaultCase, Scenario
 from pedalpath.robot.safety.faults import fault_rate, user_variants, worst_moment
 from pedalpath.robot.safety.faults_limits import default_limits
-from pedalpath.robot.safety.faultsim import BRAKE_STIFFNESS, sampled_gains
+from pedalpath.robot.safety.faultsim import BRAKE_STIFFNESS, _Encoder, sampled_gains
 from pedalpath.robot.safety.supervisor import initial_state, supervise
 from pedalpath.robot.safety.supervisor_types import Layer, Mode, Reading, SafetyLimits
 from pedalpath.robot.simulation.postprocess import desired_path_error
@@ -177,6 +177,12 @@ def _machine(decs: list[Any], sts: list[Any], pok: list[bool], t: float, hold_af
     return lead
 
 
+def _leg_state(x: FloatArray, i: int) -> FloatArray:
+    """Leg ``i``'s (theta1, theta2, rates) from the machine's state (eq. (1))."""
+    t1, t2 = _crank(x, i)
+    return np.array([t1, t2, x[3] + x[4 + i], x[3] - x[4 + i]])
+
+
 def _crank(x: FloatArray, i: int) -> tuple[float, float]:
     th3 = x[0] + math.pi * i
     return th3 + x[1 + i], th3 - x[1 + i]  # DeJong eq. (1)
@@ -225,8 +231,11 @@ def simulate_two_legs_faulted(case: TwoLegCase, sc: TwoLegScenario) -> TwoLegRun
     tau, mode = np.zeros((n + 1, 4)), np.zeros(n + 1, dtype=int)
     powered = np.ones((n + 1, 2), dtype=bool)
     S[0] = x
-    prev = [tuple(a - w * ts for a, w in zip(_crank(x, i), (x[3] + x[4 + i], x[3] - x[4 + i]),
-                                             strict=True)) for i in range(2)]
+    # each leg's encoders of theta1, theta2, read as the one-leg fault runs read theirs
+    rng = np.random.default_rng(0)
+    sensed = Scenario(sc.name, sc.description, sc.duration, encoder_counts=sc.encoder_counts,
+                      encoder_noise=sc.encoder_noise)
+    encs = [_Encoder(refs[i], sensed, _leg_state(x, i), ts, rng) for i in range(2)]
     sts = [initial_state(), initial_state()]
     events = sorted(sc.user_events)
     ev = 0
@@ -243,9 +252,10 @@ def simulate_two_legs_faulted(case: TwoLegCase, sc: TwoLegScenario) -> TwoLegRun
                for i in range(2)]
         decs = []
         for i in range(2):
-            m = _crank(x, i)
-            e = ((m[0] - prev[i][0]) / ts, (m[1] - prev[i][1]) / ts)  # backward difference
-            prev[i] = m
+            drop = sc.dropout is not None and i == sc.leg and (
+                sc.dropout[0] <= t < sc.dropout[0] + sc.dropout[1])
+            m1, m2, e1, e2 = encs[i].read(t, _leg_state(x, i), drop)
+            m, e = (m1, m2), (e1, e2)
             r, c3t, c4t, w4m = _sense(lcs[i], ps[i], refs[i], usr[i], ctls[i], m, e,
                                       x[0] + math.pi * i, t, pok[i])
             d, sts[i] = supervise(lcs[i].limits, sts[i], r, c3t, c4t, w4m, case.damping)
@@ -383,7 +393,8 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
                       ) -> tuple[TwoLegScenario, ...]:
     """The dependent-mode scenarios on leg ``leg`` (default: the weaker one,
     the smaller user work per cycle; the right on a tie), times [s]; the user stopping is run
-    on the other leg too (``two_legs_other_user_stops``).
+    on the other leg too (``two_legs_other_user_stops``); the encoder faults of the one-leg
+    scenarios on both legs (noise) and on ``leg`` (a 20 ms dropout at its peak torque).
 
     The safety layers of DeJong sec. 3.9 on the coupled legs of sec. 5 (beyond the paper).
 
@@ -438,6 +449,11 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
         TwoLegScenario("two_legs_foot_leaves", f"the {side} foot leaves its pedal while the "
                        f"{other} leg pushes", ds, leg, user_events=((event_time, leg, "none"),),
                        expect_trip=(Layer.USER_LEFT,), must_stop=True),
+        TwoLegScenario("two_legs_encoder_noise", "both legs' encoders 17-bit with 1-count "
+                       "noise", duration, leg, encoder_counts=2**17,
+                       encoder_noise=2.0 * math.pi / 2**17),
+        TwoLegScenario("two_legs_dropout_20ms", f"the {side} leg's encoders drop out for 20 ms "
+                       "at its peak actuator-4 torque", duration, leg, dropout=(tw, 0.020)),
     )
 
 
