@@ -214,6 +214,215 @@ def sampled_radius(K: float, B: float, m: float, ts: float) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
+def sampled_transition(K: float, B: float, m: FloatArray, ts: float) -> FloatArray:
+    """Per-sample transition matrices of the sampled PD loop on inertias ``m``.
+
+    The DeJong eq. (5) loop sampled 'at each timestep' (sec. 5.5) (beyond the paper): the
+    matrix of :func:`sampled_radius` for each inertia, state ``(e_k, e'_k, e_{k-1})``.
+
+    Parameters
+    ----------
+    K : float
+        Stiffness [N m/rad].
+    B : float
+        Damping [N m s/rad].
+    m : ndarray, shape (n,)
+        Inertia during each sample [kg m^2].
+    ts : float
+        Sample period [s].
+
+    Returns
+    -------
+    ndarray, shape (n, 3, 3)
+        ``x_{k+1} = A_k x_k``.
+    """
+    m = np.asarray(m, dtype=np.float64)
+    a = ts * ts / (2.0 * m)
+    kk = K + B / ts
+    A = np.zeros((m.size, 3, 3))
+    A[:, 0, 0], A[:, 0, 1], A[:, 0, 2] = 1.0 - a * kk, ts, a * B / ts
+    A[:, 1, 0], A[:, 1, 1], A[:, 1, 2] = -ts / m * kk, 1.0, B / m
+    A[:, 2, 0] = 1.0
+    return A
+
+
+def monodromy_radius(A: FloatArray) -> float:
+    """Spectral radius of ``A_{n-1} ... A_1 A_0`` (inf where it overflows).
+
+    Floquet's one-period map of a periodic linear recurrence (beyond the paper).  The product
+    is formed pairwise, each partial product scaled by its largest entry and the scales
+    summed as logarithms, so that a radius of ``0.5^5000`` or ``2^5000`` is still found.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, k, k)
+        The per-step matrices, in order.
+
+    Returns
+    -------
+    float
+        The spectral radius [-].
+    """
+    P = np.array(A, dtype=np.float64)
+    log_scale = 0.0
+    while P.shape[0] > 1:
+        if P.shape[0] % 2:
+            P = np.concatenate([P, np.eye(P.shape[1])[None]], axis=0)
+        P = P[1::2] @ P[0::2]  # later after earlier
+        s = np.max(np.abs(P), axis=(1, 2))
+        if not np.all(s > 0.0):
+            return 0.0  # a nilpotent stretch: the product is zero
+        P /= s[:, None, None]
+        log_scale += float(np.sum(np.log(s)))
+    rho = float(np.max(np.abs(np.linalg.eigvals(P[0]))))
+    if rho == 0.0:
+        return 0.0
+    total = math.log(rho) + log_scale
+    return math.inf if total > 700.0 else math.exp(total)
+
+
+#: Largest samples per turn :func:`floquet_radius` forms (a rate of 10 kHz at 10 rpm);
+#: beyond it the loop is checked on this many samples of ``m_eff`` per turn, each held
+#: over ``samples / FLOQUET_MAX_SAMPLES`` periods.
+FLOQUET_MAX_SAMPLES = 60_000
+
+
+def samples_per_turn(rate: float, cadence: float) -> int:
+    """Whole control samples in one turn of theta3 at ``cadence`` [rad/s] and ``rate`` [Hz].
+
+    The nominal cadence of DeJong sec. 6.2 in control samples (beyond the paper).
+
+    Parameters
+    ----------
+    rate : float
+        Control rate [Hz].
+    cadence : float
+        |theta3'| [rad/s].
+
+    Returns
+    -------
+    int
+        ``round(2 pi rate / |cadence|)``, at least 1.
+    """
+    if not (math.isfinite(cadence) and abs(cadence) > 0.0):
+        raise DesignError(f"cadence: {cadence!r} rad/s; expected a non-zero cadence",
+                          field="cadence")
+    return max(1, int(round(TWO_PI * rate / abs(cadence))))
+
+
+def floquet_radius(device: Device, reference: Theta4Reference, K: float, B: float,
+                   rate: float, cadence: float, *,
+                   projection: Projection = Projection.NORMAL,
+                   gravity: float = dyn.GRAVITY) -> float:
+    r"""Floquet radius of the sampled, linearised theta4 path-error loop over one turn.
+
+    DeJong's eq. (5) controller sampled 'at each timestep' (sec. 5.5) on the path error of the
+    module docstring (beyond the paper): ``m_eff(theta3) e'' = -u`` with ``u_k = K e_k +
+    B (e_k - e_{k-1})/Ts`` computed from the encoder sample at ``t_k`` and the one before it
+    (backward-difference rate) and held over ``[t_k, t_k + Ts)`` (zero-order hold), as
+    :mod:`pedalpath.robot.safety.faultsim` does; ``m_eff`` from :func:`effective_inertia`, held
+    over each sample at its value where the sample starts, theta3 advancing at the nominal
+    ``cadence``.  A turn is :func:`samples_per_turn` samples ``N`` (the cadence rounded to a
+    whole number of samples: a relative change below ``1/(2N)``); the monodromy is the
+    product of the per-sample transitions (:func:`sampled_transition`) over it, and the loop
+    is stable iff its spectral radius is below 1.  With a constant ``m_eff`` it is
+    ``sampled_radius(K, B, m, Ts)^N``.
+
+    Parameters
+    ----------
+    device : Device
+        The mechanism.
+    reference : Theta4Reference
+        The commanded path.
+    K, B : float
+        Stiffness [N m/rad] and damping [N m s/rad] of the controller at this rate.
+    rate : float
+        Control rate [Hz].
+    cadence : float
+        theta3' [rad/s] (its sign: the sense of pedalling).
+    projection : Projection
+        The controller's projection of the path error.
+    gravity : float
+        Gravitational acceleration [m/s^2].
+
+    Returns
+    -------
+    float
+        The spectral radius of the one-turn monodromy [-] (inf where it overflows).
+    """
+    if not (math.isfinite(rate) and rate > 0.0):
+        raise DesignError(f"controller.sample_rate_hz: {rate!r} Hz; expected a positive rate",
+                          field="controller.sample_rate_hz")
+    n = samples_per_turn(rate, cadence)
+    nm = min(n, FLOQUET_MAX_SAMPLES)
+    _th3, m = effective_inertia(device, reference, projection, n=nm, gravity=gravity)
+    if cadence < 0.0:  # theta3 runs backwards through the same inertias
+        m = np.roll(m[::-1], 1)
+    if nm < n:  # each inertia sample held over several control samples
+        m = m[np.minimum((np.arange(n) * nm) // n, nm - 1)]
+    return monodromy_radius(sampled_transition(K, B, m, 1.0 / rate))
+
+
+#: Relative width of the bracket :func:`lowest_stable_rate` returns [-].
+RATE_TOLERANCE = 1e-3
+
+
+def lowest_stable_rate(device: Device, reference: Theta4Reference, K: float, B: float,
+                       cadence: float, *, projection: Projection = Projection.NORMAL,
+                       gravity: float = dyn.GRAVITY, guess: float = 1000.0,
+                       low: float = 10.0, high: float = 1.0e6) -> float:
+    """Lowest control rate [Hz] at which :func:`floquet_radius` is below 1.
+
+    The slowest sampling of DeJong's eq. (5) loop (sec. 5.5) that is stable along the path
+    (beyond the paper).  Bracketed by halving or doubling from ``guess`` and bisected
+    (geometric mean) to a relative width of :data:`RATE_TOLERANCE`: the radius at the rate
+    returned is below 1 and at ``rate / (1 + RATE_TOLERANCE)`` it is at least 1.  The
+    search assumes one stability boundary (a periodic loop may have unstable windows above a
+    stable rate: those are not searched for).
+
+    Parameters
+    ----------
+    device, reference, K, B, cadence, projection, gravity : Any
+        As :func:`floquet_radius`.
+    guess : float
+        Where the bracket starts [Hz].
+    low : float
+        Returned where the loop is stable even there [Hz].
+    high : float
+        Largest rate tried [Hz]; inf where the loop is unstable there.
+
+    Returns
+    -------
+    float
+        The rate [Hz] (``low`` or inf at the ends).
+    """
+    def stable(r: float) -> bool:
+        return floquet_radius(device, reference, K, B, r, cadence, projection=projection,
+                              gravity=gravity) < 1.0
+
+    if K <= 0.0 and B <= 0.0:
+        return low
+    r = min(max(guess, low), high)
+    if stable(r):
+        hi = r
+        while hi > low and stable(max(hi / 2.0, low)):
+            hi = max(hi / 2.0, low)
+        if hi <= low:
+            return low
+        lo = max(hi / 2.0, low)
+    else:
+        lo = r
+        while lo < high and not stable(min(2.0 * lo, high)):
+            lo = min(2.0 * lo, high)
+        if lo >= high:
+            return math.inf
+        hi = min(2.0 * lo, high)
+    while hi / lo > 1.0 + RATE_TOLERANCE:
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if stable(mid) else (mid, hi)
+    return hi
+
+
 def largest_stable_step(K: float, B: float, m: float) -> float:
     """Largest RK4 step [s] for which :func:`rk4_stable` holds (inf if K = B = 0).
 

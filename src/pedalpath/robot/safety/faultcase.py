@@ -8,6 +8,7 @@ Colgate & Peshkin 2011, sec. 3.9, 5.5, 6).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -88,17 +89,21 @@ class FaultCase:
         normal with the opposite sign, to the PD torque of DeJong eq. (5) (pedalpath's
         addition; the USER_LEFT layer needs the load cell anyway).
     gain_rate : float
-        Control rate [Hz] the gains K, B are tuned for; at a lower rate ``r`` they are
-        scaled by ``(r/gain_rate)^2`` and ``r/gain_rate`` (same ``omega_n T_s``).
+        The design's controller rate [Hz] (``[controller] sample_rate_hz``, default 1 kHz):
+        the rate of the probe runs and of every scenario that names no rate of its own.
+        The gains K, B are the design's at every rate
+        (:func:`pedalpath.robot.safety.faultsim.sampled_gains`).
     theta3_start : float
         Initial theta3 [rad] (e.g. ``JointPath.theta3[0]``).
     theta4_inertia : float or None
         Smallest effective inertia the path controller drives along the path [kg m^2]
-        (:func:`pedalpath.robot.dynamics.stability.effective_inertia`); the sampled gains are
-        lowered where they would be unstable on it
-        (:func:`pedalpath.robot.safety.faultsim.sampled_gains`).  None: the gains as given.
+        (:func:`pedalpath.robot.dynamics.stability.effective_inertia`).  None: not known.
     rate_note : str
         Why ``rate`` differs from the one asked for (:func:`fault_rate`; "" if not).
+    lowest_stable_rate : float
+        Lowest control rate [Hz] at which the sampled loop of the design's gains is stable
+        along the path at the initial cadence
+        (:func:`pedalpath.robot.dynamics.stability.lowest_stable_rate`; NaN: not computed).
     """
 
     device: Device
@@ -117,6 +122,7 @@ class FaultCase:
     theta3_start: float = 0.0
     theta4_inertia: float | None = None
     rate_note: str = ""
+    lowest_stable_rate: float = math.nan
 
 
 @dataclass(frozen=True)

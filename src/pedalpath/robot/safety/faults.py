@@ -24,18 +24,26 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from pedalpath.exceptions import DesignError
 from pedalpath.robot.dynamics.control import PathController, Theta4Reference
-from pedalpath.robot.dynamics.stability import effective_inertia, round_rate, theta4_brake_inertia
+from pedalpath.robot.dynamics.stability import (
+    effective_inertia,
+    floquet_radius,
+    lowest_stable_rate,
+    round_rate,
+    theta4_brake_inertia,
+)
 from pedalpath.robot.dynamics.user import UserForce
 from pedalpath.robot.mechanism.device import Device
 from pedalpath.robot.safety.faultcase import FaultBounds, FaultCase, Scenario
 from pedalpath.robot.safety.faults_eval import (
+    Check,
     ScenarioResult,
     run_scenario,
 )
@@ -45,6 +53,7 @@ from pedalpath.robot.safety.faults_limits import (
 from pedalpath.robot.safety.faultsim import (
     BRAKE_STIFFNESS,
     FaultRun,
+    sampled_gains,
     simulate_faulted,
 )
 from pedalpath.robot.safety.supervisor_types import Layer, SafetyLimits
@@ -59,6 +68,99 @@ TWO_PI = 2.0 * math.pi
 #: tested family (the shipped section 6 design runs at 0.26 at 2 kHz; a stair climber
 #: at 0.72 left a residual of 2.4e-5).
 BRAKE_OMEGA_DT = 0.3
+
+
+#: Control rates [Hz] of the scenarios ``rate_250``, ``rate_500`` and ``rate_1000``.
+SCENARIO_RATES = (250.0, 500.0, 1000.0)
+#: The controller rate [Hz] of a design that states no ``[controller] sample_rate_hz``.
+DESIGN_RATE = 1000.0
+
+
+def loop_radius(case: FaultCase, rate: float) -> float:
+    """Floquet radius [-] of the sampled loop of ``case`` at ``rate`` [Hz] over one turn.
+
+    DeJong's eq. (5) controller at its stated gains (:func:`~pedalpath.robot.safety.faultsim.
+    sampled_gains`) sampled at ``rate`` along the path at the initial cadence
+    (:func:`pedalpath.robot.dynamics.stability.floquet_radius`; beyond the paper).
+
+    Parameters
+    ----------
+    case : FaultCase
+        The case.
+    rate : float
+        Control rate [Hz].
+
+    Returns
+    -------
+    float
+        The radius (stable below 1; inf where it overflows).
+    """
+    k, b = sampled_gains(case, rate)
+    return floquet_radius(case.device, case.reference, k, b, rate,
+                          case.direction * case.initial_cadence,
+                          projection=case.controller.projection, gravity=case.gravity)
+
+
+@dataclass(frozen=True)
+class LoopCheck(Check):
+    """The check that the sampled loop of a scenario is stable, with the controller it ran.
+
+    ``value`` is the Floquet radius over one turn, ``bound`` 1.
+
+    Attributes
+    ----------
+    rate : float
+        Control rate [Hz].
+    stiffness, damping : float
+        The gains [N m/rad], [N m s/rad].
+    lowest_stable_rate : float
+        Lowest stable control rate of these gains [Hz].
+    integrated : bool
+        Whether the scenario was simulated (not where the loop is unstable).
+    """
+
+    rate: float = math.nan
+    stiffness: float = math.nan
+    damping: float = math.nan
+    lowest_stable_rate: float = math.nan
+    integrated: bool = field(default=True)
+
+
+def loop_check(case: FaultCase, rate: float, radius: float | None = None) -> LoopCheck:
+    """The check ``sampled loop stable`` of a scenario at ``rate`` [Hz].
+
+    Stability of DeJong's eq. (5) controller sampled at ``rate`` (sec. 5.5) along the path
+    (:func:`loop_radius`; beyond the paper); its reason names the rate, the gains, the
+    Floquet radius and the lowest stable rate of the case.
+
+    Parameters
+    ----------
+    case : FaultCase
+        The case.
+    rate : float
+        Control rate [Hz].
+    radius : float, optional
+        The radius if already known.
+
+    Returns
+    -------
+    LoopCheck
+        The check (``integrated`` true; :func:`run_all` clears it where it skips the run).
+    """
+    k, b = sampled_gains(case, rate)
+    low = case.lowest_stable_rate
+    if not case.controller.enabled:
+        return LoopCheck("sampled loop stable (Floquet radius over one turn) [-]", math.nan,
+                         1.0, True, "the path controller is off: no sampled loop", True,
+                         rate, k, b, low)
+    rho = loop_radius(case, rate) if radius is None else radius
+    ok = rho < 1.0
+    why = (f"the sampled loop at {rate:g} Hz with the design's K = {k:g} N m/rad, B = {b:g} "
+           f"N m s/rad has Floquet radius {rho:.4g} over one turn at the initial cadence "
+           f"({'stable' if ok else 'unstable'}: stable below 1); lowest stable rate "
+           f"{low:.4g} Hz")
+    return LoopCheck("sampled loop stable (Floquet radius over one turn) [-]", rho, 1.0, ok,
+                     why, True, rate, k, b, low)
 
 
 def fault_rate(device: Device, reference: Theta4Reference, rate: float) -> tuple[float, str]:
@@ -167,6 +269,9 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
     which the pedal then moves farthest from the path); the 20 ms encoder dropout starts
     there too.
     ``nominal_peak_torque4`` [N m] sets the undersized rating (0.6 x) of ``saturate4``.
+    ``rate_250``, ``rate_500`` and ``rate_1000`` run the controller at that rate
+    (:data:`SCENARIO_RATES`), every other scenario at the design's rate
+    (``case.gain_rate``); all with the design's gains.
 
     Parameters
     ----------
@@ -194,7 +299,7 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
     low = replace(lim, torque_rating_4=0.6 * nominal_peak_torque4)
     stop = (Layer.USER_STOPPED, Layer.USER_LEFT, Layer.REVERSE, Layer.OVERSPEED,
             Layer.PATH_DEVIATION, Layer.OVERLOAD)  # OVERLOAD: the user overpowers 4
-    return (
+    scenarios = (
         Scenario("nominal", "nominal run (DeJong sec. 6.2 user)", d),
         Scenario("user_stops", "user stops pushing mid-stride (stands still)", ds + 2,
                  user_events=((te, "static"),), expect_trip=(Layer.USER_STOPPED,),
@@ -210,9 +315,8 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
                  must_stop=True),
         Scenario("encoder_noise", "17-bit encoders with 1-count noise", d,
                  encoder_counts=2**17, encoder_noise=TWO_PI / 2**17),
-        Scenario("rate_250", "control loop at 250 Hz", d, control_rate=250.0),
-        Scenario("rate_500", "control loop at 500 Hz", d, control_rate=500.0),
-        Scenario("rate_1000", "control loop at 1000 Hz", d, control_rate=1000.0),
+        *(Scenario(f"rate_{r:g}", f"control loop at {r:g} Hz", d, control_rate=r)
+          for r in SCENARIO_RATES),
         Scenario("dropout_20ms", "encoder dropout of 20 ms at the peak torque", d,
                  dropout=(worst_time, 0.020)),
         Scenario("power_loss", "phase-motor power lost at the worst moment", dw,
@@ -220,6 +324,9 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
         Scenario("estop", "emergency stop at full speed", ds, estop_time=te,
                  expect_trip=(Layer.ESTOP,), must_stop=True),
     )
+    rated = {f"rate_{r:g}" for r in SCENARIO_RATES}  # the others run at the design's rate
+    return tuple(sc if sc.name in rated else replace(sc, control_rate=case.gain_rate)
+                 for sc in scenarios)
 
 
 def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, UserForce],
@@ -234,9 +341,13 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
     The device, controller (eq. (5)) and users of DeJong sec. 6.1 with the safety limits of sec. 3.9
     (beyond the paper).
 
-    The probe runs the nominal user with unlimited ratings for ``probe_duration`` [s];
-    :func:`default_limits` derives the ratings and thresholds from it, then
-    ``limit_overrides`` (SafetyLimits field -> value, SI) replace single values.
+    The probe runs the nominal user with unlimited ratings for ``probe_duration`` [s] at the
+    design's controller rate (``controller.sample_rate``, default :data:`DESIGN_RATE`) and,
+    where the sampled loop is stable there (:func:`loop_check`), at the slowest of
+    :data:`SCENARIO_RATES` below it; :func:`default_limits` derives the ratings and
+    thresholds from them, then ``limit_overrides`` (SafetyLimits field -> value, SI) replace
+    single values.  The lowest stable control rate of the design's gains is kept in the case
+    (:func:`pedalpath.robot.dynamics.stability.lowest_stable_rate`).
 
     Parameters
     ----------
@@ -273,20 +384,44 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
     -------
     (FaultCase, FaultRun)
         The case and the probe run.
+
+    Raises
+    ------
+    DesignError
+        ``controller.sample_rate_hz`` that does not divide the integration rate, or at which
+        the design's gains are unstable (as ``robot simulate`` refuses it).
     """
     big = SafetyLimits(torque_rating_4=1e9, power_rating_4=1e12, torque_rating_3=1e9,
                        power_rating_3=1e12, max_path_error=1.0, max_pedal_speed=1e3,
                        max_cadence=1e3, direction=direction)
     m4 = float(np.min(effective_inertia(device, reference, controller.projection)[1]))
     rate, note = fault_rate(device, reference, rate)
+    own = DESIGN_RATE if controller.sample_rate is None else float(controller.sample_rate)
+    key = "controller.sample_rate_hz"
+    if abs(rate / own - round(rate / own)) > 1e-9 or round(rate / own) < 1:
+        raise DesignError(f"{key}: {own:g} Hz; expected a divisor of the fault runs' "
+                          f"integration rate {rate:g} Hz (e.g. 250, 500, 1000 Hz)", field=key)
+    low = (lowest_stable_rate(device, reference, controller.stiffness, controller.damping,
+                              direction * initial_cadence, projection=controller.projection)
+           if controller.enabled else math.nan)
     case = FaultCase(device, reference, users, controller, big, bounds or FaultBounds(),
                      desired_path, direction, initial_cadence, rate, feedforward=feedforward,
-                     theta3_start=theta3_start, theta4_inertia=m4, rate_note=note)
-    probe = simulate_faulted(case, Scenario("probe", "nominal probe", probe_duration))
-    if limits is None:
-        slow = simulate_faulted(case, Scenario("probe_250", "nominal probe at 250 Hz",
-                                               probe_duration, control_rate=250.0))
-        limits = default_limits(device, probe, users, reference, probes=(slow,),
+                     gain_rate=own, theta3_start=theta3_start, theta4_inertia=m4,
+                     rate_note=note, lowest_stable_rate=low)
+    loops = {r: loop_check(case, r) for r in sorted({own, *SCENARIO_RATES})}
+    if not loops[own].passed:  # the probes and the scenarios naming no rate run here
+        raise DesignError(f"{key}: {own:g} Hz" + (" (the default)" if controller.sample_rate
+                                                   is None else "")
+                          + f"; {loops[own].reason}; expected at least {low:.4g} Hz or "
+                          "lower gains", field=key)
+    probe = simulate_faulted(case, Scenario("probe", "nominal probe", probe_duration,
+                                            control_rate=own))
+    if limits is None:  # the thresholds also see the slowest stable scenario rate
+        slower = [r for r in SCENARIO_RATES if r < own and loops[r].passed]
+        probes = tuple(simulate_faulted(case, Scenario(
+            f"probe_{r:g}", f"nominal probe at {r:g} Hz", probe_duration, control_rate=r))
+            for r in slower[:1])
+        limits = default_limits(device, probe, users, reference, probes=probes,
                                 direction=direction, **(limit_overrides or {}))
     elif limit_overrides:
         limits = replace(limits, **limit_overrides)  # type: ignore[arg-type]
@@ -383,15 +518,33 @@ def run_all(case: FaultCase, probe: FaultRun, *, duration: float = 6.0,
     Returns
     -------
     tuple of ScenarioResult
-        One per scenario, in order.
+        One per scenario, in order; each with the check :func:`loop_check` at its control
+        rate (a scenario whose sampled loop is unstable is that check's failure, not run).
     """
     rng = np.random.default_rng(0) if rng is None else rng
     out = []
     pk4 = float(np.max(np.abs(probe.tau34[:, 1])))
     t_worst, _table = worst_power_loss_moment(case, probe)
+    checks: dict[float, LoopCheck] = {}
     for sc in standard_scenarios(case, worst_time=t_worst, nominal_peak_torque4=pk4,
                                  duration=duration):
         if progress is not None:
             progress(sc.name)
-        out.append(run_scenario(case, sc, rng))
+        chk = checks.setdefault(sc.control_rate, loop_check(case, sc.control_rate))
+        out.append(_run_checked(case, sc, chk, rng))
     return tuple(out)
+
+
+def _run_checked(case: FaultCase, sc: Scenario, chk: LoopCheck,
+                 rng: np.random.Generator) -> ScenarioResult:
+    """One scenario with its sampled-loop check: run and evaluated where the loop is stable;
+    where it is not, the check is its only criterion and the run holds its first control
+    sample only (a linear loop that grows by the Floquet radius per turn would blow up)."""
+    if chk.passed:
+        r = run_scenario(case, sc, rng)
+        return replace(r, checks=(*r.checks, chk), passed=r.passed)
+    stub = simulate_faulted(case, replace(sc, duration=1.0 / sc.control_rate), rng=rng)
+    chk = replace(chk, integrated=False,
+                  reason=chk.reason + "; not integrated: the run would blow up")
+    nan = math.nan
+    return ScenarioResult(sc, stub, (chk,), False, nan, nan, nan, nan, nan, nan)

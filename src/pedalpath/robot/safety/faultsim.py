@@ -152,19 +152,14 @@ class FaultRun:
 
 
 
-def sampled_gains(case: FaultCase, control_rate: float) -> tuple[float, float, float]:
-    """Gains ``(K, B)`` of the path controller sampled at ``control_rate`` [Hz] and the
-    stability factor ``c`` applied to them.
+def sampled_gains(case: FaultCase, control_rate: float) -> tuple[float, float]:
+    """Gains ``(K, B)`` the path controller runs with at ``control_rate`` [Hz].
 
-    The gains K, B of DeJong eq. (5) applied 'at each timestep' (sec. 5.5) of a sampled controller.
-
-    The design's gains are for ``case.gain_rate``; at a lower rate ``r`` they scale by
-    ``(r/gain_rate)^2`` and ``r/gain_rate`` (same ``omega_n Ts``).  Where the sampled loop
-    (zero-order hold, backward-difference rates) would still be unstable on the smallest
-    effective theta4 inertia along the path (``case.theta4_inertia``,
-    :func:`pedalpath.robot.dynamics.stability.effective_inertia`), both are lowered further by
-    ``c^2`` and ``c`` to a spectral radius of 0.98
-    (:func:`pedalpath.robot.dynamics.stability.gain_factor`); ``c = 1`` where they are stable.
+    The gains K, B of DeJong eq. (5), applied 'at each timestep' (sec. 5.5) of a sampled
+    controller: the design's own (``[controller]`` stiffness and damping) at every rate,
+    neither scaled nor softened.  Whether the sampled loop is stable at that rate is the
+    scenario's check (:func:`pedalpath.robot.dynamics.stability.floquet_radius`), not a
+    change of controller.
 
     Parameters
     ----------
@@ -175,18 +170,13 @@ def sampled_gains(case: FaultCase, control_rate: float) -> tuple[float, float, f
 
     Returns
     -------
-    (K, B, c) : tuple of float
-        Gains [N m/rad], [N m s/rad] and the factor [-].
+    (K, B) : tuple of float
+        Stiffness [N m/rad] and damping [N m s/rad].
     """
-    from pedalpath.robot.dynamics.stability import gain_factor
-
-    gs = min(1.0, control_rate / case.gain_rate)
-    k, b = case.controller.stiffness * gs * gs, case.controller.damping * gs
-    m = case.theta4_inertia
-    if m is None or not case.controller.enabled:
-        return k, b, 1.0
-    c = gain_factor(k, b, m, 1.0 / control_rate)
-    return k * c * c, b * c, c
+    if not (math.isfinite(control_rate) and control_rate > 0.0):
+        raise DesignError(f"scenario.control_rate: {control_rate!r} Hz; expected a positive "
+                          "rate", field="scenario.control_rate")
+    return float(case.controller.stiffness), float(case.controller.damping)
 
 
 def _measure(theta: float, quant: float, noise: float, rng: np.random.Generator) -> float:
@@ -230,7 +220,7 @@ def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float
     n = max(1, int(round(scenario.duration / ts)))
     p = dyn.pack_device(dev, case.gravity)
     zero_ref = np.zeros((2, 1))
-    k_gain, b_gain, _c = sampled_gains(case, scenario.control_rate)
+    k_gain, b_gain = sampled_gains(case, scenario.control_rate)
     ctl = np.array([case.controller.projection.code, k_gain, b_gain, 1.0,
                     1.0 if case.controller.enabled else 0.0, 0.0])
     b_nom = dev.differential.damping

@@ -210,7 +210,7 @@ def simulate_two_legs_faulted(case: TwoLegCase, sc: TwoLegScenario) -> TwoLegRun
     usr = [np.ascontiguousarray(lc.users["nominal"].coefficients, dtype=float) for lc in lcs]
     ctls = []
     for lc in lcs:
-        k, b, _c = sampled_gains(lc, case.control_rate)
+        k, b = sampled_gains(lc, case.control_rate)
         ctls.append(np.array([lc.controller.projection.code, k, b, 1.0,
                               1.0 if lc.controller.enabled else 0.0, 0.0]))
     ctl0 = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
