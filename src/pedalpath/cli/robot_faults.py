@@ -72,6 +72,7 @@ def _print(o: FaultsOutcome, out: TextIO) -> None:
       f"{b.standstill_time:.1f} s; energy books to {b.balance:.0e}\n")
     if o.case.rate_note:
         w(f"rate: {o.case.rate_note}\n")
+    _print_controller(o, w)
     w(f"{'scenario':15s} {'verdict':7s} {'err mm':>8s} {'err* mm':>8s} {'v m/s':>8s} "
       f"{'tau4 Nm':>8s} {'P4 W':>8s} {'stop s':>8s} {'E_end J':>8s}  trips\n")
     for r in o.results:
@@ -97,6 +98,22 @@ def _print(o: FaultsOutcome, out: TextIO) -> None:
     w("err*: after the phase is locked or power cut (constant-phase loop); "
       f"{sum(r.passed for r in every)}/{len(every)} scenarios pass; "
       f"time {o.seconds:.1f} s\n")
+
+
+def _print_controller(o: FaultsOutcome, w: Any) -> None:
+    """One line per control rate: the design's gains and the sampled loop's Floquet radius."""
+    from pedalpath.jobs.robot_faults import _sampled_gains
+
+    g = _sampled_gains(o.case)
+    for x in g["sampled_gains"]:
+        rho = x["floquet_radius"]
+        w(f"controller at {x['rate_hz']:g} Hz: K = {x['stiffness_nm_rad']:.4g} N m/rad, "
+          f"B = {x['damping_nms_rad']:.4g} N m s/rad, Floquet radius "
+          + (("-" if x["stable"] else "inf") if rho is None else f"{rho:.3g}")
+          + f" ({'stable' if x['stable'] else 'unstable'})\n")
+    low = g["lowest_stable_rate_hz"]
+    if low is not None:
+        w(f"controller: lowest stable rate {low:.4g} Hz of these gains\n")
 
 
 def _failed(checks: Any, w: Any) -> None:

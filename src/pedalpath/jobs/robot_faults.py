@@ -182,24 +182,42 @@ def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
         "balance_residual": run.balance_residual,
         "flywheel_energy_j": {"t_s": run.t[sl].tolist(),
                               "energy_j": run.flywheel_energy[sl].tolist()},
+        "controller": _controller_json(r),
     }
+
+
+def _controller_json(r: ScenarioResult) -> dict[str, Any]:
+    """The gains and rate the scenario ran with (its :class:`~pedalpath.robot.safety.faults.
+    LoopCheck`; the rate alone for a result evaluated without one)."""
+    from pedalpath.robot.safety.faults import LoopCheck
+
+    chk = next((c for c in r.checks if isinstance(c, LoopCheck)), None)
+    if chk is None:
+        return {"rate_hz": r.scenario.control_rate, "stiffness_nm_rad": None,
+                "damping_nms_rad": None, "floquet_radius": None, "integrated": True}
+    return {"rate_hz": chk.rate, "stiffness_nm_rad": chk.stiffness,
+            "damping_nms_rad": chk.damping, "floquet_radius": _num(chk.value),
+            "integrated": chk.integrated}
 
 
 #: The control-loop rates of the fault scenarios ``rate_250`` ... ``rate_1000`` [Hz].
 CONTROL_RATES = (250.0, 500.0, 1000.0)
 
 
-def _sampled_gains(case: FaultCase) -> list[dict[str, float]]:
-    """The path controller's gains at each control rate (:func:`pedalpath.robot.safety.faultsim.
-    sampled_gains`: scaled from the design's rate, lowered where the sampled loop would be
-    unstable)."""
-    from pedalpath.robot.safety.faultsim import sampled_gains
+def _sampled_gains(case: FaultCase) -> dict[str, Any]:
+    """The path controller at each control rate of the scenarios and the design's own: the
+    design's gains (:func:`pedalpath.robot.safety.faultsim.sampled_gains`), the Floquet
+    radius of the sampled loop over one turn (:func:`pedalpath.robot.safety.faults.
+    loop_check`, stable below 1) and the lowest stable rate of those gains."""
+    from pedalpath.robot.safety.faults import loop_check
 
     out = []
-    for r in CONTROL_RATES:
-        k, b, c = sampled_gains(case, r)
-        out.append({"rate_hz": r, "stiffness": k, "damping": b, "factor": c})
-    return out
+    for r in sorted({*CONTROL_RATES, float(case.gain_rate)}):
+        c = loop_check(case, r)
+        out.append({"rate_hz": r, "stiffness_nm_rad": c.stiffness,
+                    "damping_nms_rad": c.damping, "floquet_radius": _num(c.value),
+                    "stable": c.passed})
+    return {"sampled_gains": out, "lowest_stable_rate_hz": _num(case.lowest_stable_rate)}
 
 
 def to_json(o: FaultsOutcome) -> dict[str, Any]:
@@ -220,7 +238,7 @@ def to_json(o: FaultsOutcome) -> dict[str, Any]:
                     "threshold": s.threshold, "response": s.response.name,
                     "latching": s.latching} for s in LAYER_TABLE],
         "rate_note": o.case.rate_note,
-        "sampled_gains": _sampled_gains(o.case),
+        **_sampled_gains(o.case),
         "scenarios": ([_scenario_json(r) for r in o.results]
                       + [r.to_json() for r in o.two_leg_results]),
         "seconds": o.seconds,
