@@ -186,3 +186,17 @@ def test_a_design_rate_that_is_unstable_is_refused(parts) -> None:
         F.prepare_case(dev, ref, users, PathController(stiffness=K, damping=B,
                                                        sample_rate=300.0),
                        desired_path=path, probe_duration=0.2)
+
+
+def test_a_fast_design_rate_raises_the_integration_rate(parts) -> None:
+    """A design rate above the fault runs' RK4 rate (4 kHz against 2 kHz) raises the RK4
+    rate to a multiple of it, said in rate_note; the probes and unnamed scenarios run there."""
+    dev, _jp, ref, path, users = parts
+    c, probe = F.prepare_case(dev, ref, users, PathController(stiffness=K, damping=B,
+                                                              sample_rate=4000.0),
+                              desired_path=path, probe_duration=0.2)
+    assert c.rate == 4000.0 and c.gain_rate == 4000.0
+    assert "to 4000 Hz" in c.rate_note and "controller.sample_rate_hz = 4000 Hz" in c.rate_note
+    assert float(probe.t[1] - probe.t[0]) == pytest.approx(1.0 / 4000.0)
+    scs = F.standard_scenarios(c, worst_time=0.1, nominal_peak_torque4=100.0)
+    assert {s.control_rate for s in scs} == {250.0, 500.0, 1000.0, 4000.0}

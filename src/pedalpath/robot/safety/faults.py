@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.dynamics.control import PathController, Theta4Reference
 from pedalpath.robot.dynamics.stability import (
+    RATE_QUANTUM,
     effective_inertia,
     floquet_radius,
     lowest_stable_rate,
@@ -398,7 +399,13 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
     rate, note = fault_rate(device, reference, rate)
     own = DESIGN_RATE if controller.sample_rate is None else float(controller.sample_rate)
     key = "controller.sample_rate_hz"
-    if abs(rate / own - round(rate / own)) > 1e-9 or round(rate / own) < 1:
+    whole = abs(rate / own - round(rate / own)) <= 1e-9 and round(rate / own) >= 1
+    if not whole and abs(own / RATE_QUANTUM - round(own / RATE_QUANTUM)) <= 1e-9:
+        raised = own * math.ceil(rate / own - 1e-9)  # still a multiple of every scenario rate
+        note = (note + "; " if note else "") + (
+            f"rate raised from {rate:g} to {raised:g} Hz: a multiple of {key} = {own:g} Hz")
+        rate, whole = raised, True
+    if not whole:
         raise DesignError(f"{key}: {own:g} Hz; expected a divisor of the fault runs' "
                           f"integration rate {rate:g} Hz (e.g. 250, 500, 1000 Hz)", field=key)
     low = (lowest_stable_rate(device, reference, controller.stiffness, controller.damping,
