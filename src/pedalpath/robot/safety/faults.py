@@ -24,7 +24,7 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -124,7 +124,7 @@ class LoopCheck(Check):
     stiffness: float = math.nan
     damping: float = math.nan
     lowest_stable_rate: float = math.nan
-    integrated: bool = field(default=True)
+    integrated: bool = True
 
 
 def loop_check(case: FaultCase, rate: float, radius: float | None = None) -> LoopCheck:
