@@ -496,7 +496,8 @@ def worst_power_loss_moment(case: FaultCase, probe: FaultRun, *, after: float = 
     rows = []
     for tc in times:
         tc = round(tc * case.gain_rate) / case.gain_rate  # on a control sample
-        run = simulate_faulted(case, Scenario("scan", "", tc + settle, power_loss_time=tc))
+        run = simulate_faulted(case, Scenario("scan", "", tc + settle, power_loss_time=tc,
+                                              control_rate=case.gain_rate))
         rows.append((tc, float(np.max(run.path_error[run.t >= tc]))))
     table = np.asarray(rows)
     return float(table[np.argmax(table[:, 1]), 0]), table
