@@ -159,7 +159,11 @@ def _limits_json(lim: SafetyLimits) -> dict[str, Any]:
 
 
 def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
+    from pedalpath.robot.safety.faults import LoopCheck
+
     run = r.run
+    # the gains and rate the scenario ran with: its sampled-loop check (faults.loop_check)
+    loop = next((c for c in r.checks if isinstance(c, LoopCheck)), None)
     step = max(1, int(round(0.05 / float(run.t[1] - run.t[0]))))
     sl = slice(None, None, step)
     return {
@@ -182,22 +186,12 @@ def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
         "balance_residual": run.balance_residual,
         "flywheel_energy_j": {"t_s": run.t[sl].tolist(),
                               "energy_j": run.flywheel_energy[sl].tolist()},
-        "controller": _controller_json(r),
+        "controller": {"rate_hz": r.scenario.control_rate,
+                       "stiffness_nm_rad": None if loop is None else loop.stiffness,
+                       "damping_nms_rad": None if loop is None else loop.damping,
+                       "floquet_radius": None if loop is None else _num(loop.value),
+                       "integrated": True if loop is None else loop.integrated},
     }
-
-
-def _controller_json(r: ScenarioResult) -> dict[str, Any]:
-    """The gains and rate the scenario ran with (its :class:`~pedalpath.robot.safety.faults.
-    LoopCheck`; the rate alone for a result evaluated without one)."""
-    from pedalpath.robot.safety.faults import LoopCheck
-
-    chk = next((c for c in r.checks if isinstance(c, LoopCheck)), None)
-    if chk is None:
-        return {"rate_hz": r.scenario.control_rate, "stiffness_nm_rad": None,
-                "damping_nms_rad": None, "floquet_radius": None, "integrated": True}
-    return {"rate_hz": chk.rate, "stiffness_nm_rad": chk.stiffness,
-            "damping_nms_rad": chk.damping, "floquet_radius": _num(chk.value),
-            "integrated": chk.integrated}
 
 
 #: The control-loop rates of the fault scenarios ``rate_250`` ... ``rate_1000`` [Hz].
