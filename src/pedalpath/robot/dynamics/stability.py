@@ -452,40 +452,6 @@ def largest_stable_step(K: float, B: float, m: float) -> float:
     return lo
 
 
-def gain_factor(K: float, B: float, m: float, ts: float, radius: float = 0.98) -> float:
-    """Largest ``c <= 1`` with the sampled loop of gains ``(c^2 K, c B)`` at spectral radius
-    at most ``radius`` (the same ``omega_n Ts`` scaling as a lower control rate).
-
-    The DeJong eq. (5) gains scaled to keep the sampled loop stable (beyond the paper).
-
-    Parameters
-    ----------
-    K : float
-        Stiffness [N m/rad].
-    B : float
-        Damping [N m s/rad].
-    m : float
-        Inertia [kg m^2].
-    ts : float
-        Sample period [s].
-    radius : float
-        Spectral radius to reach [-].
-
-    Returns
-    -------
-    float
-        The factor c [-].
-    """
-    if sampled_radius(K, B, m, ts) <= radius:
-        return 1.0
-    lo, hi = 0.0, 1.0
-    for _ in range(50):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if sampled_radius(mid * mid * K, mid * B, m, ts) <= radius else (
-            lo, mid)
-    return lo
-
-
 def round_rate(rate: float) -> float:
     """``rate`` [Hz] rounded up to a multiple of :data:`RATE_QUANTUM`.
 
