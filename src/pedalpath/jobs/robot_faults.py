@@ -159,7 +159,11 @@ def _limits_json(lim: SafetyLimits) -> dict[str, Any]:
 
 
 def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
+    from pedalpath.robot.safety.faults import LoopCheck
+
     run = r.run
+    # the gains and rate the scenario ran with: its sampled-loop check (faults.loop_check)
+    loop = next((c for c in r.checks if isinstance(c, LoopCheck)), None)
     step = max(1, int(round(0.05 / float(run.t[1] - run.t[0]))))
     sl = slice(None, None, step)
     return {
@@ -182,6 +186,11 @@ def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
         "balance_residual": run.balance_residual,
         "flywheel_energy_j": {"t_s": run.t[sl].tolist(),
                               "energy_j": run.flywheel_energy[sl].tolist()},
+        "controller": {"rate_hz": r.scenario.control_rate,
+                       "stiffness_nm_rad": None if loop is None else loop.stiffness,
+                       "damping_nms_rad": None if loop is None else loop.damping,
+                       "floquet_radius": None if loop is None else _num(loop.value),
+                       "integrated": True if loop is None else loop.integrated},
     }
 
 
@@ -189,17 +198,20 @@ def _scenario_json(r: ScenarioResult) -> dict[str, Any]:
 CONTROL_RATES = (250.0, 500.0, 1000.0)
 
 
-def _sampled_gains(case: FaultCase) -> list[dict[str, float]]:
-    """The path controller's gains at each control rate (:func:`pedalpath.robot.safety.faultsim.
-    sampled_gains`: scaled from the design's rate, lowered where the sampled loop would be
-    unstable)."""
-    from pedalpath.robot.safety.faultsim import sampled_gains
+def _sampled_gains(case: FaultCase) -> dict[str, Any]:
+    """The path controller at each control rate of the scenarios and the design's own: the
+    design's gains (:func:`pedalpath.robot.safety.faultsim.sampled_gains`), the Floquet
+    radius of the sampled loop over one turn (:func:`pedalpath.robot.safety.faults.
+    loop_check`, stable below 1) and the lowest stable rate of those gains."""
+    from pedalpath.robot.safety.faults import loop_check
 
     out = []
-    for r in CONTROL_RATES:
-        k, b, c = sampled_gains(case, r)
-        out.append({"rate_hz": r, "stiffness": k, "damping": b, "factor": c})
-    return out
+    for r in sorted({*CONTROL_RATES, float(case.gain_rate)}):
+        c = loop_check(case, r)
+        out.append({"rate_hz": r, "stiffness_nm_rad": c.stiffness,
+                    "damping_nms_rad": c.damping, "floquet_radius": _num(c.value),
+                    "stable": c.passed})
+    return {"sampled_gains": out, "lowest_stable_rate_hz": _num(case.lowest_stable_rate)}
 
 
 def to_json(o: FaultsOutcome) -> dict[str, Any]:
@@ -220,7 +232,7 @@ def to_json(o: FaultsOutcome) -> dict[str, Any]:
                     "threshold": s.threshold, "response": s.response.name,
                     "latching": s.latching} for s in LAYER_TABLE],
         "rate_note": o.case.rate_note,
-        "sampled_gains": _sampled_gains(o.case),
+        **_sampled_gains(o.case),
         "scenarios": ([_scenario_json(r) for r in o.results]
                       + [r.to_json() for r in o.two_leg_results]),
         "seconds": o.seconds,
