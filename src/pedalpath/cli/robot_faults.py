@@ -10,7 +10,11 @@ mode ``"dependent"``, adds the four two-leg scenarios of
 :func:`pedalpath.robot.twoleg.faults.two_leg_scenarios`, trips printed ``leg:LAYER@t``) and
 reports, per scenario: pass/fail
 against its criteria, max path error, max pedal speed, peak actuator-4 torque and power,
-time to standstill and the energy left in the flywheel over time.
+time to standstill and the energy left in the flywheel over time.  For each failing scenario it
+searches the smallest change of one design parameter that makes it pass
+(:mod:`pedalpath.jobs.fault_remedies`; ``--no-remedies``, or ``[faults.remedies] enabled =
+false``, skips the search) and prints it as ``set KEY to VALUE UNIT (from VALUE): SCENARIO
+passes``.
 
 ``--json`` prints one JSON object (SI units named in the keys; each check with its ``margin``
 and ``reason``, and ``rate_note`` when the run's rate was raised); ``--out DIR`` writes one
@@ -99,6 +103,19 @@ def _print(o: FaultsOutcome, out: TextIO) -> None:
       f"time {o.seconds:.1f} s\n")
 
 
+def _print_remedies(o: FaultsOutcome, out: TextIO) -> None:
+    """The remedies of the failing scenarios (:mod:`pedalpath.jobs.fault_remedies`), best
+    first, or why there are none."""
+    if not o.remedies:
+        return
+    out.write("remedies (one parameter each, best first):\n")
+    for name, found in o.remedies.items():
+        for rem in found.remedies:
+            out.write(f"  {rem.text(name)}\n")
+        if found.note:
+            out.write(f"  {name}: {found.note}\n")
+
+
 def _failed(checks: Any, w: Any) -> None:
     for c in checks:
         if not c.passed:
@@ -128,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         def progress(name: str) -> None:
             sys.stderr.write(f"  running {name} ...\r")
     try:
-        o = run_faults(design, progress)
+        o = run_faults(design, progress, remedies=not getattr(args, "no_remedies", False))
     except PathRefused as exc:  # a verdict on the design: no scenario to run
         ref = refused(design, exc)
         if args.json:
@@ -144,6 +161,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(dumps_json(to_json(o)) + "\n")
     else:
         _print(o, sys.stdout)
+        _print_remedies(o, sys.stdout)
         if args.out is not None:
             sys.stdout.write(f"figures written to {args.out}\n")
     return 0 if o.passed else 1
@@ -159,6 +177,8 @@ def add_parser(robot_subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("file", help="simulation design file (TOML) with an optional [safety]")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="DIR", help="write figures (PNG + SVG) and faults.json")
+    p.add_argument("--no-remedies", action="store_true",
+                   help="do not search the remedies of failing scenarios")
     p.set_defaults(func=run)
     return p
 

@@ -62,7 +62,7 @@ def probe_documents(workdir: str | os.PathLike[str]) -> list[tuple[str, dict[str
         ``(name, document, base_dir)``: the shipped ``examples/*.toml`` (when run from a
         source tree), the templates of ``pedalpath new`` in every variant (as printed and
         with their commented tables switched on), one path per named shape, a ``points``
-        path, a ``csv`` path, a ``force_table`` and an empty ``[safety]``.
+        path, a ``csv`` path, a ``force_table``, an empty ``[safety]`` and a ``[faults.remedies]``.
     """
     import inspect
     import itertools
@@ -96,7 +96,11 @@ def probe_documents(workdir: str | os.PathLike[str]) -> list[tuple[str, dict[str
     probes = [*_shape_probes(), ("points path", pts),
               ("csv path", {"length_unit": "cm", "path": {"csv": "path.csv"}}),
               ("force table", {**pts, "user": {"force_table": "force.csv"}}),
-              ("safety", {**pts, "safety": {}})]
+              ("safety", {**pts, "safety": {}}),
+              ("remedies", {**pts, "faults": {"remedies": {
+                  "enabled": True, "max_factor": 4.0, "tolerance": 0.05, "max_runs": 24,
+                  "parameters": ["safety.hold_torque_3_nm"],
+                  "bounds": {"safety.hold_torque_3_nm": [350.0, 1400.0]}}}})]
     docs += [(name, doc, str(wd)) for name, doc in probes]
     return docs
 

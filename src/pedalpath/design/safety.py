@@ -36,12 +36,27 @@ keys are errors::
     feedforward = true              # load-cell feedforward added to eq. (5)
     rate_hz = 2000.0                # RK4 steps per second
     duration_s = 6.0                # length of each scenario
+
+and an optional ``[faults.remedies]`` table: the search for the smallest change of one design
+parameter that makes a failing scenario pass (:mod:`pedalpath.jobs.fault_remedies`)::
+
+    [faults.remedies]
+    enabled = true                  # search when a scenario fails
+    max_factor = 4.0                # default bounds: inertias, brakes up to 4 x, gains 4 x
+    tolerance = 0.05                # relative width of the final bracket
+    max_runs = 24                   # single-scenario runs per failing scenario
+    parameters = ["safety.hold_torque_3_nm", "device.differential.rotor_inertia"]
+
+    [faults.remedies.bounds]        # per parameter, in the key's unit
+    "safety.hold_torque_3_nm" = [350.0, 1400.0]
 """
 
 from __future__ import annotations
 
+import copy
+import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path as FsPath
 from typing import TYPE_CHECKING, Any
 
@@ -54,8 +69,8 @@ from pedalpath.units import RPM
 if TYPE_CHECKING:
     from pedalpath.robot.twoleg.legs import LegsSpec
 
-__all__ = ["FaultDesign", "SafetySettings", "load_fault_design", "parse_fault_design",
-           "parse_safety"]
+__all__ = ["REMEDY_PARAMETERS", "FaultDesign", "RemedySettings", "SafetySettings",
+           "load_fault_design", "parse_fault_design", "parse_faults", "parse_safety"]
 
 #: ``[safety]`` key -> (SafetyLimits field, factor to SI, unit for messages).
 LIMIT_KEYS: dict[str, tuple[str, float, str]] = {
@@ -82,6 +97,29 @@ LIMIT_KEYS: dict[str, tuple[str, float, str]] = {
 #: Keys that may be zero (everything else must be positive).
 _MAY_BE_ZERO = {"brake_delay_ms", "min_pedal_force_n", "left_time_s", "min_user_power_w"}
 
+#: Design keys a remedy may change -> (unit, how far the default bounds reach from the
+#: design's value ``v`` with ``f = max_factor``): ``"up"`` [v, f v] (inertias, brakes, the
+#: damper: more of them is a bigger part), ``"both"`` [v / f, f v] (gains, supervisor
+#: thresholds and ratings), ``"rate"`` [v, 4000 Hz] (a faster controller).
+REMEDY_PARAMETERS: dict[str, tuple[str, str]] = {
+    "device.differential.rotor_inertia": ("kg m^2", "up"),
+    "device.differential.flywheel_inertia": ("kg m^2", "up"),
+    "controller.sample_rate_hz": ("Hz", "rate"),
+    "controller.stiffness": ("N m/rad", "both"),
+    "controller.damping": ("N m s/rad", "both"),
+    **{f"safety.{k}": (u, "up" if k in ("damping_max_nms", "hold_torque_3_nm",
+                                        "hold_torque_4_nm") else "both")
+       for k, (_f, _s, u) in LIMIT_KEYS.items()},
+}
+#: The parameters searched when ``[faults.remedies]`` names none.
+DEFAULT_REMEDY_PARAMETERS: tuple[str, ...] = (
+    "device.differential.rotor_inertia", "device.differential.flywheel_inertia",
+    "controller.sample_rate_hz", "controller.stiffness", "controller.damping",
+    "safety.damping_max_nms", "safety.hold_torque_3_nm", "safety.hold_torque_4_nm",
+    "safety.max_path_error_mm")
+#: Highest controller rate of the default bounds [Hz].
+MAX_REMEDY_RATE = 4000.0
+
 
 @dataclass(frozen=True)
 class SafetySettings:
@@ -107,13 +145,47 @@ class SafetySettings:
 
 
 @dataclass(frozen=True)
+class RemedySettings:
+    """The ``[faults.remedies]`` table (:mod:`pedalpath.jobs.fault_remedies`).
+
+    Attributes
+    ----------
+    enabled : bool
+        Search remedies when a scenario fails.
+    max_factor : float
+        Reach of the default bounds (:data:`REMEDY_PARAMETERS`).
+    tolerance : float
+        Relative width of the final bracket (the reported value is within it of the
+        smallest passing one).
+    max_runs : int
+        Single-scenario runs per failing scenario.
+    parameters : tuple of str
+        The design keys searched.
+    bounds : dict of str to (float, float)
+        Key -> (low, high) in the key's unit, replacing the default bounds.
+    """
+
+    enabled: bool = True
+    max_factor: float = 4.0
+    tolerance: float = 0.05
+    max_runs: int = 24
+    parameters: tuple[str, ...] = DEFAULT_REMEDY_PARAMETERS
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class FaultDesign:
     """A validated fault design file: the simulation design plus ``[safety]``; ``legs`` is
-    the simulation's ``[legs]`` (:func:`pedalpath.design.legs.split_legs`), None without."""
+    the simulation's ``[legs]`` (:func:`pedalpath.design.legs.split_legs`), None without;
+    ``remedies`` the ``[faults.remedies]`` table; ``document`` a copy of the parsed TOML and
+    ``base_dir`` its folder (a remedy changes one key of it and loads it again)."""
 
     simulation: SimulationDesign
     safety: SafetySettings
     legs: LegsSpec | None = None
+    remedies: RemedySettings = field(default_factory=RemedySettings)
+    document: dict[str, Any] | None = field(default=None, compare=False, repr=False)
+    base_dir: str = "."
 
 
 def parse_safety(t: Table | None) -> SafetySettings:
@@ -147,16 +219,78 @@ def parse_safety(t: Table | None) -> SafetySettings:
     return s
 
 
+def parse_faults(t: Table | None) -> RemedySettings:
+    """Read a ``[faults]`` table (its ``[faults.remedies]``; None: the defaults)."""
+    if t is None:
+        return RemedySettings()
+    r = t.get_table("remedies")
+    t.finish()
+    if r is None:
+        return RemedySettings()
+    d = RemedySettings()
+    enabled = r.get_bool("enabled", d.enabled)
+    factor = r.get_float("max_factor", d.max_factor, min=1.0, min_inclusive=False, max=100.0)
+    tol = r.get_float("tolerance", d.tolerance, min=0.0, min_inclusive=False, max=0.5)
+    runs = r.get_int("max_runs", d.max_runs, min=1, max=1000)
+    names = r.get_raw("parameters", None)
+    params = d.parameters if names is None else _remedy_keys(r.key("parameters"), names)
+    raw = r.get_raw("bounds", None)
+    bounds = {} if raw is None else _remedy_bounds(r.key("bounds"), raw)
+    r.finish()
+    return RemedySettings(enabled, factor, tol, runs, params, bounds)
+
+
+def _known(key: str, name: object) -> str:
+    if not isinstance(name, str) or name not in REMEDY_PARAMETERS:
+        raise DesignError(f"{key}: {name!r} is not a parameter a remedy may change; expected "
+                          "one of " + ", ".join(REMEDY_PARAMETERS), field=key)
+    return name
+
+
+def _remedy_keys(key: str, names: object) -> tuple[str, ...]:
+    if not isinstance(names, list) or not names:
+        raise DesignError(f"{key}: {names!r}; expected a non-empty list of design keys "
+                          f"(e.g. [\"{DEFAULT_REMEDY_PARAMETERS[0]}\"])", field=key)
+    out = tuple(_known(f"{key}[{i}]", n) for i, n in enumerate(names))
+    if len(set(out)) != len(out):
+        dup = next(n for n in out if out.count(n) > 1)
+        raise DesignError(f"{key}: {dup!r} is listed twice; expected each key once", field=key)
+    return out
+
+
+def _remedy_bounds(key: str, raw: object) -> dict[str, tuple[float, float]]:
+    if not isinstance(raw, dict):
+        raise DesignError(f"{key}: {raw!r}; expected a table of design key = [low, high]",
+                          field=key)
+    out: dict[str, tuple[float, float]] = {}
+    for name, v in raw.items():
+        k = f"{key}.{name}"
+        unit = REMEDY_PARAMETERS[_known(k, name)][0]
+        ok = (isinstance(v, list) and len(v) == 2
+              and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v))
+        if not ok:
+            raise DesignError(f"{k}: {v!r}; expected two numbers [low, high] in {unit}", field=k)
+        lo, hi = float(v[0]), float(v[1])
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
+            raise DesignError(f"{k}: [{lo:g}, {hi:g}] {unit}; expected 0 < low < high "
+                              f"(finite, in {unit})", field=k)
+        out[name] = (lo, hi)
+    return out
+
+
 def parse_fault_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = ".",
                        source: str = "") -> FaultDesign:
-    """Validate parsed TOML ``data``: the simulation tables and ``[safety]``."""
+    """Validate parsed TOML ``data``: the simulation tables, ``[safety]`` and ``[faults]``."""
     if not isinstance(data, dict):
         raise DesignError("design: not a table; expected a TOML document", field="design")
+    document = copy.deepcopy(data)
     rest = dict(data)
     safety = rest.pop("safety", None)
+    faults = rest.pop("faults", None)
     sim = parse_simulation_design(rest, base_dir=base_dir, source=source)
     return FaultDesign(sim, parse_safety(None if safety is None else Table(safety, "safety")),
-                       sim.legs)
+                       sim.legs, parse_faults(None if faults is None else Table(faults, "faults")),
+                       document, os.fspath(base_dir))
 
 
 def load_fault_design(filename: str | os.PathLike[str]) -> FaultDesign:

@@ -181,7 +181,7 @@ def _parse(doc: dict[str, Any], kind: str, bd: str | os.PathLike[str], source: s
 
     if kind == "robot_check":  # simulate does not drop them: they change what it simulates
         doc = strip_extra_tables(doc, bd)
-    richer = "safety" in doc or any(k in doc for k in _SIMULATION_TABLES)
+    richer = any(k in doc for k in ("safety", "faults", *_SIMULATION_TABLES))
     if kind == "robot_check":
         from pedalpath.design.robot import is_programme, parse_robot_design, parse_robot_programme
 
@@ -195,6 +195,12 @@ def _parse(doc: dict[str, Any], kind: str, bd: str | os.PathLike[str], source: s
 
         if "safety" in doc:
             return parse_fault_design(doc, base_dir=bd, source=source)
+        if "faults" in doc:  # the fault job's own options: validated, then left out
+            from pedalpath.design.common import Table
+            from pedalpath.design.safety import parse_faults
+
+            doc = dict(doc)
+            parse_faults(Table(doc.pop("faults"), "faults"))
         return parse_simulation_design(doc, base_dir=bd, source=source)
     return parse_fault_design(doc, base_dir=bd, source=source)
 

@@ -50,6 +50,7 @@ class FaultsOutcome:
     seconds: float
     two_leg_results: tuple[Any, ...] = ()  # TwoLegScenarioResult of a dependent [legs] design
     rating_sources: dict[str, str] = field(default_factory=dict)  # rating -> where from
+    remedies: dict[str, Any] = field(default_factory=dict)  # failing scenario -> its remedies
 
     @property
     def passed(self) -> bool:
@@ -105,9 +106,13 @@ def refused(design: FaultDesign, exc: PathRefused, seconds: float = 0.0) -> Refu
                                                    (exc.code,), seconds))
 
 
-def run_faults(design: FaultDesign,
-               progress: Callable[[str], None] | None = None) -> FaultsOutcome:
+def run_faults(design: FaultDesign, progress: Callable[[str], None] | None = None, *,
+               only: str | None = None, remedies: bool = True) -> FaultsOutcome:
     """The library glue: prepare the case, derive the limits, run every scenario.
+
+    ``only`` runs the one-leg scenario of that name alone; ``remedies`` (on a failing design
+    with ``[faults.remedies]`` enabled, every scenario run) searches each failing scenario's
+    remedies (:func:`pedalpath.jobs.fault_remedies.find_remedies`).
 
     Raises
     ------
@@ -135,10 +140,13 @@ def run_faults(design: FaultDesign,
                                direction=jp.direction,
                                initial_cadence=sd.simulation.initial_cadence, rate=sf.rate,
                                feedforward=sf.feedforward, theta3_start=float(jp.theta3[0]))
-    results = run_all(case, probe, duration=sf.duration, progress=progress)
+    results = run_all(case, probe, duration=sf.duration, progress=progress, only=only)
+    if only is not None and not results:
+        raise DesignError(f"scenario: {only!r}; expected a one-leg fault scenario",
+                          field="scenario")
     two: tuple[Any, ...] = ()
     legs = design.legs
-    if legs is not None and legs.mode == "dependent":  # the two-leg scenarios
+    if legs is not None and legs.mode == "dependent" and only is None:  # two-leg scenarios
         from pedalpath.robot.twoleg.faults import run_two_leg_faults
         from pedalpath.robot.twoleg.faults_eval import design_legs
 
@@ -147,7 +155,12 @@ def run_faults(design: FaultDesign,
                                  rate=sf.rate, bounds=sf.bounds, feedforward=sf.feedforward,
                                  limit_overrides=over, **opts)
     sources = rating_sources(stated, None if sd.electrical is None else sd.electrical.layout)
-    return FaultsOutcome(design, case, results, time.perf_counter() - t0, two, sources)
+    out = FaultsOutcome(design, case, results, time.perf_counter() - t0, two, sources)
+    if remedies and only is None and not out.passed and design.remedies.enabled:
+        from pedalpath.jobs.fault_remedies import with_remedies
+
+        out = with_remedies(out, progress)
+    return out
 
 
 def _num(x: float) -> float | None:
@@ -221,10 +234,19 @@ def to_json(o: FaultsOutcome) -> dict[str, Any]:
                     "latching": s.latching} for s in LAYER_TABLE],
         "rate_note": o.case.rate_note,
         "sampled_gains": _sampled_gains(o.case),
-        "scenarios": ([_scenario_json(r) for r in o.results]
-                      + [r.to_json() for r in o.two_leg_results]),
+        "scenarios": _with_remedies(o, [_scenario_json(r) for r in o.results]
+                                    + [r.to_json() for r in o.two_leg_results]),
         "seconds": o.seconds,
     }
+
+
+def _with_remedies(o: FaultsOutcome, scenarios: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each scenario's ``remedies`` and ``remedy_note`` (:mod:`pedalpath.jobs.fault_remedies`)."""
+    from pedalpath.jobs.fault_remedies import remedy_keys
+
+    for s in scenarios:
+        s.update(remedy_keys(o, s["name"], s["passed"]))
+    return scenarios
 
 
 def run(design: FaultDesign, *, progress: ProgressFn | None = None,

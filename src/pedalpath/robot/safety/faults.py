@@ -362,7 +362,7 @@ def worst_power_loss_moment(case: FaultCase, probe: FaultRun, *, after: float = 
 
 def run_all(case: FaultCase, probe: FaultRun, *, duration: float = 6.0,
             rng: np.random.Generator | None = None,
-            progress: Any = None) -> tuple[ScenarioResult, ...]:
+            progress: Any = None, only: str | None = None) -> tuple[ScenarioResult, ...]:
     """Run :func:`standard_scenarios` on ``case`` (``progress(name)`` is called before each).
 
     The safety layers of DeJong sec. 3.9 tried against every scenario (beyond the paper).
@@ -379,18 +379,31 @@ def run_all(case: FaultCase, probe: FaultRun, *, duration: float = 6.0,
         For the scenarios' noise; None: a fixed seed.
     progress : callable, optional
         ``progress(name)`` before each scenario.
+    only : str, optional
+        Run only the scenario of this name (the same result as among all of them: the
+        scenarios before it draw no noise); one that does not depend on the worst moment
+        of the power cut skips its scan.
 
     Returns
     -------
     tuple of ScenarioResult
-        One per scenario, in order.
+        One per scenario, in order (only the one named by ``only``; none for an unknown
+        name).
     """
     rng = np.random.default_rng(0) if rng is None else rng
     out = []
     pk4 = float(np.max(np.abs(probe.tau34[:, 1])))
-    t_worst, _table = worst_power_loss_moment(case, probe)
-    for sc in standard_scenarios(case, worst_time=t_worst, nominal_peak_torque4=pk4,
-                                 duration=duration):
+
+    def scenarios(tw: float) -> tuple[Scenario, ...]:
+        return tuple(sc for sc in standard_scenarios(case, worst_time=tw,
+                                                     nominal_peak_torque4=pk4,
+                                                     duration=duration)
+                     if only in (None, sc.name))
+
+    todo = scenarios(1.0)
+    if only is None or todo != scenarios(1.5):  # the scenarios depend on the worst moment
+        todo = scenarios(worst_power_loss_moment(case, probe)[0])
+    for sc in todo:
         if progress is not None:
             progress(sc.name)
         out.append(run_scenario(case, sc, rng))
