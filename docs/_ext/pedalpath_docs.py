@@ -28,7 +28,7 @@ SECTIONS = ("path", "synth", "robot_check", "robot_simulate", "robot_faults")
 def check_tables() -> frozenset[str]:
     """Top-level keys the robot reader reads on a plain robot file (``pedalpath new robot``,
     no simulation tables): the "robot design" section; other robot tables are the
-    simulation's, ``[safety]`` the fault runs'."""
+    simulation's, ``[safety]`` and ``[faults]`` the fault runs'."""
     import tomllib as _t
 
     from pedalpath.design._schema import extract
@@ -75,7 +75,7 @@ def section_of(spec: Any) -> str:
     if "synth" in spec.kinds and not spec.kinds - {"synth"}:
         return "synth"
     top = spec.key.split(".")[0].split("[")[0]
-    if top == "safety":
+    if top in ("safety", "faults"):
         return "robot_faults"
     return "robot_check" if top in check_tables() else "robot_simulate"
 

@@ -30,12 +30,18 @@ def make_payload(job: str, base: Mapping[str, Any], base_dir: str, keys: Sequenc
     A ``robot_simulate`` base gets ``simulation.series = "window"`` unless it sets it: a
     sample is only its ``--json`` numbers, which come from the analysed cycles alone, so the
     series before them are not post-processed (about 10 ms a sample; the numbers are the
-    same to the last digit).
+    same to the last digit).  A ``robot_faults`` base gets ``faults.remedies.enabled = false``
+    unless it sets it: a sample is its verdict, and the search for remedies of a failing
+    sample costs up to 24 runs a scenario.
     """
     doc = dict(base)
     sim = doc.get("simulation", {})
     if job == "robot_simulate" and isinstance(sim, Mapping) and "series" not in sim:
         doc["simulation"] = {**sim, "series": "window"}
+    faults = doc.get("faults", {})
+    rem = faults.get("remedies", {}) if isinstance(faults, Mapping) else None
+    if job == "robot_faults" and isinstance(rem, Mapping) and "enabled" not in rem:
+        doc["faults"] = {**faults, "remedies": {**rem, "enabled": False}}
     return {"job": job, "base": doc, "base_dir": base_dir, "keys": list(keys),
             "outputs": list(outputs)}
 
