@@ -138,10 +138,9 @@ def test_no_parameter_within_tight_bounds_says_so_and_one_scenario_runs_alone(
     # the scenario run alone is the scenario among all of them (noise, the worst moment)
     design = load_design(f, "robot_faults")
     for name in ("estop", "encoder_noise", "dropout_20ms"):
-        (r,) = run_faults(design, only=name).results
-        s = _scenario(j, name)
-        assert r.passed == s["passed"]
-        assert [c.value for c in r.checks] == [c["value"] for c in s["checks"]]
+        alone = to_json(run_faults(design, only=name))["scenarios"]
+        assert [x["name"] for x in alone] == [name]
+        assert alone[0]["checks"] == _scenario(j, name)["checks"]
     with pytest.raises(DesignError, match="scenario: 'nope'"):
         run_faults(design, only="nope")
     # switched off: nothing searched, and the note says so

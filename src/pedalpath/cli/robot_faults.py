@@ -145,7 +145,10 @@ def run(args: argparse.Namespace) -> int:
         def progress(name: str) -> None:
             sys.stderr.write(f"  running {name} ...\r")
     try:
-        o = run_faults(design, progress, remedies=not getattr(args, "no_remedies", False))
+        if getattr(args, "no_remedies", False):
+            o = run_faults(design, progress, remedies=False)
+        else:
+            o = run_faults(design, progress)
     except PathRefused as exc:  # a verdict on the design: no scenario to run
         ref = refused(design, exc)
         if args.json:
