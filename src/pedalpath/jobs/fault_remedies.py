@@ -102,7 +102,7 @@ class Remedy:
     def text(self, scenario: str) -> str:
         """``set KEY to TO UNIT (from FROM): SCENARIO passes[; breaks ...]``."""
         s = (f"set {self.parameter} to {self.to:.4g} {self.unit} (from {self.from_value:.4g}): "
-             f"{scenario} {'passes' if self.passes else 'still fails with every scenario run'}")
+             f"{scenario} {'passes' if self.passes else 'fails in the run through every scenario'}")
         if self.breaks:
             s += "; breaks " + ", ".join(self.breaks)
         if self.also_fixes:
