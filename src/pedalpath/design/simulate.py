@@ -232,6 +232,16 @@ def _controller(t: Table | None) -> tuple[PathController, int | None]:
     sr = t.get_float("sample_rate_hz", None, min=0.0, min_inclusive=False, unit="Hz")
     ec = t.get_int("encoder_counts", None, min=4)
     order = t.get_int("reference_order", None, min=0, max=60)
+    schedule = []
+    for g in t.get_tables("gain_schedule", required=False):
+        schedule.append((g.get_float("rate_hz", min=0.0, min_inclusive=False, unit="Hz"),
+                         g.get_float("stiffness", min=0.0, unit="N m/rad"),
+                         g.get_float("damping", min=0.0, unit="N m s/rad")))
+        g.finish()
+    rates = [r for r, _k, _b in schedule]
+    if len(set(rates)) != len(rates):
+        raise DesignError(f"{t.key('gain_schedule')}: rates {rates} Hz; expected each rate "
+                          "once", field=t.key("gain_schedule"))
     c = PathController(
         stiffness=t.get_float("stiffness", 2.0e5, min=0.0, unit="N m/rad"),
         damping=t.get_float("damping", 400.0, min=0.0, unit="N m s/rad"),
@@ -239,6 +249,7 @@ def _controller(t: Table | None) -> tuple[PathController, int | None]:
         sample_rate=sr,
         encoder_counts=ec,
         enabled=t.get_bool("enabled", True),
+        gain_schedule=tuple(schedule),
     )
     t.finish()
     return c, order

@@ -250,6 +250,10 @@ class PathController:
         Encoder counts per revolution of theta1 and theta2 (None: exact angles).
     enabled : bool
         False switches the controller off (free run).
+    gain_schedule : tuple of (rate, K, B)
+        Gains the design states for other control rates [Hz], [N m/rad], [N m s/rad]: a
+        sampled loop at one of these rates runs them instead of ``stiffness``, ``damping``
+        (beyond the paper: DeJong's controller runs at 1 kHz, sec. 5.5).
     """
 
     stiffness: float = 1.0e5
@@ -258,6 +262,15 @@ class PathController:
     sample_rate: float | None = None
     encoder_counts: int | None = None
     enabled: bool = True
+    gain_schedule: tuple[tuple[float, float, float], ...] = ()
+
+    def gains_at(self, rate: float) -> tuple[float, float]:
+        """``(K, B)`` a loop sampled at ``rate`` [Hz] runs: the schedule's entry for that rate
+        (within 1e-9 of it), else the stated gains (DeJong 2011, eq. (5))."""
+        for r, k, b in self.gain_schedule:
+            if abs(r - rate) <= 1e-9 * max(r, rate):
+                return float(k), float(b)
+        return float(self.stiffness), float(self.damping)
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "damping"):
@@ -273,6 +286,12 @@ class PathController:
         if sr is not None and not (isinstance(sr, (int, float)) and math.isfinite(sr) and sr > 0):
             raise DesignError(f"controller.sample_rate: {sr!r}; expected a positive rate [Hz]",
                               field="controller.sample_rate")
+        for i, g in enumerate(self.gain_schedule):
+            if not (len(g) == 3 and all(isinstance(v, (int, float)) and math.isfinite(v)
+                                        for v in g) and g[0] > 0 and g[1] >= 0 and g[2] >= 0):
+                raise DesignError(f"controller.gain_schedule[{i}]: {g!r}; expected (rate_hz > 0, "
+                                  "stiffness >= 0, damping >= 0)",
+                                  field=f"controller.gain_schedule[{i}]")
         ec = self.encoder_counts
         if ec is not None and not (isinstance(ec, int) and ec >= 4):
             raise DesignError(f"controller.encoder_counts: {ec!r}; expected an integer >= 4 "

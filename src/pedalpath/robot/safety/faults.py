@@ -330,6 +330,14 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
                  for sc in scenarios)
 
 
+#: Margin on the Floquet-lowest stable rate of a rate the fault runs recommend [-], and the
+#: step it is rounded up to [Hz]: the one-turn test bounds the growth per turn, not within
+#: it, and the loop grows on the light stretches of a path (DeJong's section 6 machine:
+#: lowest stable rate 732 Hz; a nominal run blows up at 750 Hz from a growth of 8e7 within
+#: a turn, and runs at 800 Hz).
+RATE_MARGIN, RATE_STEP = 1.25, 50.0
+
+
 def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, UserForce],
                  controller: PathController, *, desired_path: Any = None,
                  bounds: FaultBounds | None = None, limits: SafetyLimits | None = None,
@@ -417,10 +425,12 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
                      rate_note=note, lowest_stable_rate=low)
     loops = {r: loop_check(case, r) for r in sorted({own, *SCENARIO_RATES})}
     if not loops[own].passed:  # the probes and the scenarios naming no rate run here
+        need = RATE_STEP * math.ceil(RATE_MARGIN * low / RATE_STEP)
         raise DesignError(f"{key}: {own:g} Hz" + (" (the default)" if controller.sample_rate
                                                    is None else "")
-                          + f"; {loops[own].reason}; expected at least {low:.4g} Hz or "
-                          "lower gains", field=key)
+                          + f"; {loops[own].reason}; expected at least {need:g} Hz "
+                          f"({RATE_MARGIN:g} x the lowest stable rate) or lower gains",
+                          field=key)
     probe = simulate_faulted(case, Scenario("probe", "nominal probe", probe_duration,
                                             control_rate=own))
     if limits is None:  # the thresholds also see the slowest stable scenario rate

@@ -156,10 +156,10 @@ def sampled_gains(case: FaultCase, control_rate: float) -> tuple[float, float]:
     """Gains ``(K, B)`` the path controller runs with at ``control_rate`` [Hz].
 
     The gains K, B of DeJong eq. (5), applied 'at each timestep' (sec. 5.5) of a sampled
-    controller: the design's own (``[controller]`` stiffness and damping) at every rate,
-    neither scaled nor softened.  Whether the sampled loop is stable at that rate is the
-    scenario's check (:func:`pedalpath.robot.dynamics.stability.floquet_radius`), not a
-    change of controller.
+    controller: the design's own (``[controller]`` stiffness and damping, or the gains its
+    ``gain_schedule`` states for that rate), neither scaled nor softened.  Whether the
+    sampled loop is stable at that rate is the scenario's check
+    (:func:`pedalpath.robot.dynamics.stability.floquet_radius`), not a change of controller.
 
     Parameters
     ----------
@@ -176,7 +176,7 @@ def sampled_gains(case: FaultCase, control_rate: float) -> tuple[float, float]:
     if not (math.isfinite(control_rate) and control_rate > 0.0):
         raise DesignError(f"scenario.control_rate: {control_rate!r} Hz; expected a positive "
                           "rate", field="scenario.control_rate")
-    return float(case.controller.stiffness), float(case.controller.damping)
+    return case.controller.gains_at(control_rate)
 
 
 def _measure(theta: float, quant: float, noise: float, rng: np.random.Generator) -> float:
