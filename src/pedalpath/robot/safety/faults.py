@@ -213,8 +213,9 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
         Scenario("rate_250", "control loop at 250 Hz", d, control_rate=250.0),
         Scenario("rate_500", "control loop at 500 Hz", d, control_rate=500.0),
         Scenario("rate_1000", "control loop at 1000 Hz", d, control_rate=1000.0),
-        Scenario("dropout_20ms", "encoder dropout of 20 ms at the peak torque", d,
-                 dropout=(worst_time, 0.020)),
+        Scenario("dropout_20ms", "encoders frozen (stale, unflagged) for 20 ms at the worst "
+                 "moment", dw, dropout=(worst_time, 0.020), expect_trip=(Layer.SENSOR_STALE,),
+                 must_stop=True),
         Scenario("power_loss", "phase-motor power lost at the worst moment", dw,
                  power_loss_time=worst_time, expect_trip=(Layer.POWER_LOSS,), must_stop=True),
         Scenario("estop", "emergency stop at full speed", ds, estop_time=te,

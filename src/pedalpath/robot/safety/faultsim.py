@@ -5,8 +5,8 @@ The plant is the model of :mod:`pedalpath.robot.dynamics.model` (``M(q) q'' + h 
 :mod:`pedalpath.robot.safety._kernels`, with the path controller of DeJong eq. (5)
 (:func:`pedalpath.robot.dynamics._kernels.control`, the same law as
 :mod:`pedalpath.robot.dynamics.control`) sampled at ``control_rate`` from encoder readings
-(quantized, optionally noisy, with backward-difference rates and dead reckoning through a
-dropout) and held between samples.  At every sample the supervisor of
+(quantized, optionally noisy, with backward-difference rates; frozen at their last values
+through a dropout) and held between samples.  At every sample the supervisor of
 :mod:`pedalpath.robot.safety.supervisor` sees the measurements and decides the torques, the damper
 setting and the holding brakes.
 
@@ -262,7 +262,8 @@ def simulate_faulted(case: FaultCase, scenario: Scenario, *, theta3_start: float
         m1, m2, e1, e2 = enc.read(t, x, drop)
         c3t, c4t, reading = _control(p, ctl, enc.ref, usr, x, (m1, m2, e1, e2),
                                      case.feedforward and case.controller.enabled)
-        reading = evolve(reading, t=t, sensor_ok=not drop, power_ok=power_ok, estop=estop)
+        reading = evolve(reading, t=t, power_ok=power_ok, estop=estop, encoders=(m1, m2),
+                         coupling=enc.coupling(m1, m2))
         dec, st = supervise(lim, st, reading, c3t, c4t, 0.5 * (e1 - e2), b_nom)
         t3a, t4a = (dec.tau3, dec.tau4) if power_ok else (0.0, 0.0)
         if dec.brake3 and cmd[CMD_BRAKE3 + B_ON] == 0.0:
@@ -332,8 +333,10 @@ def _brake_command(dev: Any, lim: Any, p: FloatArray, x: FloatArray) -> FloatArr
 
 
 class _Encoder:
-    """The theta1/theta2 encoders: quantized, optionally noisy readings, backward-difference
-    rates, and dead reckoning along the commanded path through a dropout."""
+    """The theta1/theta2 encoders: quantized, optionally noisy readings and backward-difference
+    rates; through a dropout both readings freeze at their last values (a stale sensor: the
+    frames keep arriving, unflagged, so the controller acts on the stale angle and a zero
+    rate) until the supervisor's SENSOR_STALE layer sees it."""
 
     def __init__(self, ref: FloatArray, scenario: Scenario, x: FloatArray, ts: float,
                  rng: np.random.Generator) -> None:
@@ -342,30 +345,23 @@ class _Encoder:
         self.noise = scenario.encoder_noise
         self.prev = [_measure(x[0] - x[2] * ts, self.quant, 0.0, rng),
                      _measure(x[1] - x[3] * ts, self.quant, 0.0, rng)]
-        self.rates = [x[2], x[3]]
-        self.last_valid = (-ts, self.prev[0], self.prev[1])
 
     def read(self, t: float, x: FloatArray, drop: bool) -> tuple[float, float, float, float]:
         """Angles and rates ``(m1, m2, e1, e2)`` the controller sees at ``t``."""
-        lv = self.last_valid
-        if drop:  # dead reckoning along the commanded path from the last valid sample
-            w3p = 0.5 * (self.rates[0] + self.rates[1])
-            t3p = 0.5 * (lv[1] + lv[2]) + w3p * (t - lv[0])
-            fq, fqp, _u, _v = DK.series(self.ref, _ZERO_USR, t3p)
-            m1, m2 = t3p + fq, t3p - fq  # DeJong eq. (1), inverted
-            e1, e2 = w3p * (1.0 + fqp), w3p * (1.0 - fqp)
+        if drop:  # stale frames: the last readings again
+            m1, m2 = self.prev
         else:
             m1 = _measure(x[0], self.quant, self.noise, self.rng)
             m2 = _measure(x[1], self.quant, self.noise, self.rng)
-            gap = t - lv[0]
-            if gap > 1.5 * self.ts:  # first sample after a dropout: mean rate over the gap
-                e1, e2 = (m1 - lv[1]) / gap, (m2 - lv[2]) / gap
-            else:  # backward difference
-                e1, e2 = (m1 - self.prev[0]) / self.ts, (m2 - self.prev[1]) / self.ts
-            self.rates = [e1, e2]
-            self.last_valid = (t, m1, m2)
+        e1, e2 = (m1 - self.prev[0]) / self.ts, (m2 - self.prev[1]) / self.ts
         self.prev = [m1, m2]
         return m1, m2, e1, e2
+
+    def coupling(self, m1: float, m2: float) -> float:
+        """``d theta1 / d theta2 = (1 + f') / (1 - f')`` along the commanded path at the
+        measured theta3 (DeJong eq. (1) on ``theta4 = f(theta3)``; inf where ``f' = 1``)."""
+        _f, fp, _u, _v = DK.series(self.ref, _ZERO_USR, 0.5 * (m1 + m2))
+        return (1.0 + fp) / (1.0 - fp) if fp != 1.0 else math.inf
 
 
 _ZERO_USR = np.zeros((4, 1))

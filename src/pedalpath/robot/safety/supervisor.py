@@ -29,16 +29,32 @@ threshold and response of each)::
     0         ESTOP            stop button pressed                         CUT_POWER
     1         POWER_LOSS       supply to the phase motor lost              CUT_POWER
     2         SENSOR_FAULT     encoder data missing > sensor_timeout       CUT_POWER
-    3         PATH_DEVIATION   pedal off the path > max_path_error         LOCK
-    4         OVERSPEED        pedal speed > max_pedal_speed or
+    3         SENSOR_STALE     an encoder reading frozen for stale_time
+                               while the machine moves                     CUT_POWER
+    4         PATH_DEVIATION   pedal off the path > max_path_error         LOCK
+    5         OVERSPEED        pedal speed > max_pedal_speed or
                                cadence > max_cadence                       BRAKE
-    5         REVERSE          theta3' against the direction > reverse_speed BRAKE
-    6         USER_LEFT        |pedal force| < min_pedal_force for left_time BRAKE
-    7         USER_STOPPED     user power over the last cycle of theta3
+    6         REVERSE          theta3' against the direction > reverse_speed BRAKE
+    7         USER_LEFT        |pedal force| < min_pedal_force for left_time BRAKE
+    8         USER_STOPPED     user power over the last cycle of theta3
                                (EMA over power_window without theta3)
                                < min_user_power                            BRAKE
-    8         OVERLOAD         actuator 4 saturated for > overload_time    LOCK
-    9         ACTUATOR_LIMIT   command beyond the torque / power rating    SATURATE
+    9         OVERLOAD         actuator 4 saturated for > overload_time    LOCK
+    10        ACTUATOR_LIMIT   command beyond the torque / power rating    SATURATE
+
+SENSOR_STALE answers a fault the encoder interface does not flag: a reading that keeps
+arriving with its last value (a frozen counter, a bus repeating its last frame).  The
+controller would act on the stale angle; every stop layer that judges the measured path
+error is blind to it.  The check is redundancy (beyond the paper): an encoder whose
+reading has not changed for ``stale_time`` is stale when the motion predicted for it over
+that time exceeds :data:`~pedalpath.robot.safety.supervisor_types.STALE_ANGLE`, the
+prediction being the larger of its own last measured rate integrated (the flywheel's
+momentum keeps theta3 turning: 444 J cannot vanish in milliseconds) and the other
+encoder's motion since then mapped through the path coupling
+``d theta1 / d theta2 = (1 + f') / (1 - f')`` (DeJong eq. (1) along ``theta4 = f(theta3)``).
+A frozen reading at standstill predicts no motion and trips nothing until motion starts
+(the other encoder moves).  The check rests once the holding brakes are in (modes HOLD and
+UNPOWERED: no controller acts on the encoders).
 
 Responses (:class:`Response`, by severity): ``SATURATE`` clips the actuator commands to
 their ratings (every sample, not latched); ``BRAKE`` is a category-1 stop: the damper goes
@@ -76,6 +92,8 @@ from pedalpath.robot.safety.supervisor_types import (
     Reading,
     Response,
     SafetyLimits,
+    STALE_ANGLE,
+    STALE_COUPLING_MAX,
     SupervisorState,
     evolve,
 )
@@ -134,6 +152,8 @@ def _triggers(limits: SafetyLimits, s: SupervisorState, r: Reading) -> list[Laye
         act.append(Layer.POWER_LOSS)
     if r.t - s.last_sensor_time > limits.sensor_timeout:
         act.append(Layer.SENSOR_FAULT)
+    if s.mode not in (Mode.HOLD, Mode.UNPOWERED) and _stale(limits, s, r):
+        act.append(Layer.SENSOR_STALE)
     if r.sensor_ok:
         if r.path_error > limits.max_path_error:
             act.append(Layer.PATH_DEVIATION)
@@ -148,6 +168,44 @@ def _triggers(limits: SafetyLimits, s: SupervisorState, r: Reading) -> list[Laye
     if r.t - s.saturated_since > limits.overload_time:
         act.append(Layer.OVERLOAD)
     return act
+
+
+def _stale(limits: SafetyLimits, s: SupervisorState, r: Reading) -> bool:
+    """An encoder frozen for ``stale_time`` while the motion predicted for it exceeds
+    :data:`STALE_ANGLE` (module docstring)."""
+    mem = s.encoder_memory
+    for i in (0, 1):
+        _v, tc, rate, other = mem[4 * i: 4 * i + 4]
+        frozen = r.t - tc
+        if not frozen >= limits.stale_time - 1e-9:  # NaN (no readings) never trips
+            continue
+        pred = abs(rate) * frozen  # its last measured rate integrated
+        c = abs(r.coupling) if i == 0 else 1.0 / max(abs(r.coupling), 1e-12)
+        if math.isfinite(c):  # the other encoder's motion through the path coupling
+            pred = max(pred, min(c, STALE_COUPLING_MAX) * abs(r.encoders[1 - i] - other))
+        if pred > STALE_ANGLE:
+            return True
+    return False
+
+
+def _encoder_memory(s: SupervisorState, r: Reading) -> tuple[float, ...]:
+    """Per encoder: last reading, when it changed, its mean rate between its last two
+    changes (a quantized encoder's counts per interval) and the other's reading then."""
+    m1, m2 = r.encoders
+    if not (math.isfinite(m1) and math.isfinite(m2)):
+        return s.encoder_memory
+    mem = s.encoder_memory
+    if math.isnan(mem[0]):
+        return (m1, r.t, 0.0, m2, m2, r.t, 0.0, m1)
+    out: list[float] = []
+    for i, (m, o) in enumerate(((m1, m2), (m2, m1))):
+        v, tc, rate, other = mem[4 * i: 4 * i + 4]
+        if m != v:
+            dt = r.t - tc
+            v, rate, other = m, (m - v) / dt if dt > 0 else rate, o
+            tc = r.t
+        out += [v, tc, rate, other]
+    return tuple(out)
 
 
 def _user_stopped(limits: SafetyLimits, s: SupervisorState, r: Reading) -> bool:
@@ -235,7 +293,7 @@ def _remember(limits: SafetyLimits, s: SupervisorState, r: Reading, tau3: float,
                   last_force_time=r.t if r.pedal_force >= limits.min_pedal_force
                   else s.last_force_time,
                   last_sensor_time=r.t if r.sensor_ok else s.last_sensor_time,
-                  saturated_since=since)
+                  saturated_since=since, encoder_memory=_encoder_memory(s, r))
 
 
 def _respond(limits: SafetyLimits, s: SupervisorState, r: Reading, active: list[Layer],

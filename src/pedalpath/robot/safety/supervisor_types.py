@@ -19,13 +19,14 @@ class Layer(enum.IntEnum):
     ESTOP = 0
     POWER_LOSS = 1
     SENSOR_FAULT = 2
-    PATH_DEVIATION = 3
-    OVERSPEED = 4
-    REVERSE = 5
-    USER_LEFT = 6
-    USER_STOPPED = 7
-    OVERLOAD = 8
-    ACTUATOR_LIMIT = 9
+    SENSOR_STALE = 3
+    PATH_DEVIATION = 4
+    OVERSPEED = 5
+    REVERSE = 6
+    USER_LEFT = 7
+    USER_STOPPED = 8
+    OVERLOAD = 9
+    ACTUATOR_LIMIT = 10
 
 
 class Response(enum.IntEnum):
@@ -64,6 +65,9 @@ LAYER_TABLE: tuple[LayerSpec, ...] = (
     LayerSpec(Layer.POWER_LOSS, "supply of the phase motor lost", "-", Response.CUT_POWER, True),
     LayerSpec(Layer.SENSOR_FAULT, "no valid encoder sample for longer than the timeout",
               "sensor_timeout", Response.CUT_POWER, True),
+    LayerSpec(Layer.SENSOR_STALE, "an encoder reading unchanged for stale_time while the "
+              "motion predicted for it exceeds STALE_ANGLE", "stale_time", Response.CUT_POWER,
+              True),
     LayerSpec(Layer.PATH_DEVIATION, "estimated pedal distance from the path above the limit",
               "max_path_error", Response.LOCK, True),
     LayerSpec(Layer.OVERSPEED, "pedal speed or cadence above its limit",
@@ -80,6 +84,14 @@ LAYER_TABLE: tuple[LayerSpec, ...] = (
               "torque_rating_3/4, power_rating_3/4", Response.SATURATE, False),
 )
 _SPEC = {s.layer: s for s in LAYER_TABLE}
+#: SENSOR_STALE trips only where the motion predicted for a frozen encoder over its frozen
+#: time exceeds this angle [rad]: 20 counts of a 17-bit encoder (far above 1-count noise or a
+#: count held at low speed), a tenth of one 1 kHz sample's travel of a crank at 90 rpm.
+STALE_ANGLE = 1.0e-3
+#: Largest ratio of crank rates the path coupling may map from the live encoder to the
+#: frozen one (``|d theta_i / d theta_j|``); near ``f' = +-1`` the ratio grows without
+#: bound and a single count of the live encoder would predict a large motion.
+STALE_COUPLING_MAX = 4.0
 
 
 def _check(name: str, v: float, lo: float = 0.0, strict: bool = True) -> None:
@@ -130,6 +142,11 @@ class SafetyLimits:
     sensor_timeout : float
         SENSOR_FAULT trip: longest tolerated encoder dropout [s] (the controller
         extrapolates through shorter dropouts).
+    stale_time : float
+        SENSOR_STALE trip: longest time an encoder reading may stay unchanged [s] while
+        the motion predicted for it (its last measured rate integrated, or the other
+        encoder's motion mapped by the path coupling) exceeds :data:`STALE_ANGLE`; 5 ms is
+        five samples at 1 kHz and more than one at 250 Hz, so one repeated frame never trips.
     overload_time : float
         OVERLOAD trip: actuator 4 saturated without a break for longer than this [s]
         (the user overpowers the phase actuator; lock the phase before the pedal leaves
@@ -158,12 +175,13 @@ class SafetyLimits:
     sensor_timeout: float = 0.05
     overload_time: float = 0.01
     direction: int = 1
+    stale_time: float = 0.005
 
     def __post_init__(self) -> None:
         for name in ("torque_rating_4", "power_rating_4", "torque_rating_3", "power_rating_3",
                      "damping_max", "hold_torque_3", "hold_torque_4", "hold_speed",
                      "max_path_error", "max_pedal_speed", "max_cadence", "reverse_speed",
-                     "power_window", "sensor_timeout", "overload_time"):
+                     "power_window", "sensor_timeout", "overload_time", "stale_time"):
             _check(name, getattr(self, name))
         for name in ("brake_delay", "min_pedal_force", "left_time", "min_user_power"):
             _check(name, getattr(self, name), strict=False)
@@ -202,6 +220,12 @@ class Reading:
         The phase motor's supply is present.
     estop : bool
         The emergency-stop button is pressed.
+    encoders : (float, float)
+        The theta1, theta2 encoder readings as they arrived [rad] (NaN: not given; no
+        SENSOR_STALE check).
+    coupling : float
+        ``d theta1 / d theta2`` along the commanded path at the measured theta3,
+        ``(1 + f') / (1 - f')`` (DeJong eq. (1)); NaN: not given.
     """
 
     t: float
@@ -214,6 +238,8 @@ class Reading:
     power_ok: bool = True
     estop: bool = False
     theta3: float = math.nan
+    encoders: tuple[float, float] = (math.nan, math.nan)
+    coupling: float = math.nan
 
 
 @dataclass(frozen=True, slots=True)
@@ -245,6 +271,10 @@ class SupervisorState:
         Start of the current unbroken saturation of actuator 4 [s] (NaN: not saturated).
     cycle_power : float
         User's mean power over the last complete turn of theta3 [W] (NaN: none yet).
+    encoder_memory : tuple of 8 float
+        Per encoder (theta1, theta2): the last reading [rad], when it last changed [s],
+        its mean rate between its last two changes [rad/s] and the other encoder's reading
+        when it last changed [rad] (NaN: no reading yet).
     """
 
     mode: Mode = Mode.RUN
@@ -259,6 +289,7 @@ class SupervisorState:
     saturations: int = 0
     saturated_since: float = math.nan
     cycle_power: float = math.nan
+    encoder_memory: tuple[float, ...] = (math.nan,) * 8
     _ema_t: float = field(default=math.nan, repr=False)
     _cyc: tuple[float, float, float, float, float] = field(
         default=(math.nan, math.nan, 0.0, math.nan, math.nan), repr=False)
