@@ -70,6 +70,7 @@ def _print(o: FaultsOutcome, out: TextIO) -> None:
     w(f"bounds: path error {b.path_error * 1e3:.1f} mm while controlled, "
       f"{b.unpowered_path_error * 1e3:.0f} mm after lock / power cut; standstill within "
       f"{b.standstill_time:.1f} s; energy books to {b.balance:.0e}\n")
+    _print_bound_sources(o, w)
     if o.case.rate_note:
         w(f"rate: {o.case.rate_note}\n")
     w(f"{'scenario':15s} {'verdict':7s} {'err mm':>8s} {'err* mm':>8s} {'v m/s':>8s} "
@@ -97,6 +98,13 @@ def _print(o: FaultsOutcome, out: TextIO) -> None:
     w("err*: after the phase is locked or power cut (constant-phase loop); "
       f"{sum(r.passed for r in every)}/{len(every)} scenarios pass; "
       f"time {o.seconds:.1f} s\n")
+
+
+def _print_bound_sources(o: FaultsOutcome, w: Any) -> None:
+    """One line per bound: where it comes from (stated in [safety], derived: how, or the
+    default rule)."""
+    for name, src in o.case.bounds.sources().items():
+        w(f"  bound {name}: {src}\n")
 
 
 def _failed(checks: Any, w: Any) -> None:

@@ -29,8 +29,11 @@ keys are errors::
     power_window_s = 1.0
     sensor_timeout_ms = 50.0        # SENSOR_FAULT trip
     overload_time_ms = 10.0         # OVERLOAD trip
+    stale_time_ms = 5.0             # SENSOR_STALE trip (frozen encoder while moving)
     path_error_bound_mm = 10.0      # pass criteria
-    unpowered_path_error_bound_mm = 50.0
+    unpowered_path_error_bound_mm = 50.0   # omitted: derived from the constant-phase loops
+    foot_length_mm = 260.0          # half of it caps the derived bound above
+    stale_travel_bound_mm = 10.0    # pedal travel before a stale encoder is caught
     standstill_time_s = 4.0
     balance_tol = 1e-6
     feedforward = true              # load-cell feedforward added to eq. (5)
@@ -78,6 +81,7 @@ LIMIT_KEYS: dict[str, tuple[str, float, str]] = {
     "power_window_s": ("power_window", 1.0, "s"),
     "sensor_timeout_ms": ("sensor_timeout", 1e-3, "ms"),
     "overload_time_ms": ("overload_time", 1e-3, "ms"),
+    "stale_time_ms": ("stale_time", 1e-3, "ms"),
 }
 #: Keys that may be zero (everything else must be positive).
 _MAY_BE_ZERO = {"brake_delay_ms", "min_pedal_force_n", "left_time_s", "min_user_power_w"}
@@ -126,6 +130,7 @@ def parse_safety(t: Table | None) -> SafetySettings:
         if v is not None:
             over[name] = v * factor
     d = FaultBounds()
+    stated = frozenset(name for name, key in FaultBounds.KEYS.items() if t.has(key))
     bounds = FaultBounds(
         path_error=t.get_float("path_error_bound_mm", d.path_error * 1e3, min=0.0,
                                min_inclusive=False, unit="mm") * 1e-3,
@@ -135,6 +140,11 @@ def parse_safety(t: Table | None) -> SafetySettings:
         standstill_time=t.get_float("standstill_time_s", d.standstill_time, min=0.0,
                                     min_inclusive=False, max=600.0, unit="s"),
         balance=t.get_float("balance_tol", d.balance, min=0.0, min_inclusive=False),
+        stale_travel=t.get_float("stale_travel_bound_mm", d.stale_travel * 1e3, min=0.0,
+                                 min_inclusive=False, unit="mm") * 1e-3,
+        foot_length=t.get_float("foot_length_mm", d.foot_length * 1e3, min=50.0,
+                                max=500.0, unit="mm") * 1e-3,
+        stated=stated,
     )
     rate = t.get_float("rate_hz", 2000.0, min=1000.0, max=1e6, unit="Hz")
     if abs(rate / 1000.0 - round(rate / 1000.0)) > 1e-9:

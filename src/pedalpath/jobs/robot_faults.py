@@ -215,7 +215,9 @@ def to_json(o: FaultsOutcome) -> dict[str, Any]:
             o.case.device.differential.flywheel_inertia),
         "bounds": {"path_error_m": b.path_error, "unpowered_path_error_m":
                    b.unpowered_path_error, "standstill_time_s": b.standstill_time,
-                   "balance": b.balance},
+                   "balance": b.balance, "stale_travel_m": b.stale_travel,
+                   "foot_length_m": b.foot_length},
+        "bound_sources": b.sources(),
         "layers": [{"priority": int(s.layer), "layer": s.layer.name, "trigger": s.trigger,
                     "threshold": s.threshold, "response": s.response.name,
                     "latching": s.latching} for s in LAYER_TABLE],

@@ -107,7 +107,11 @@ def evaluate(case: FaultCase, scenario: Scenario, run: FaultRun) -> ScenarioResu
     if not math.isnan(err_u):
         checks.append(Check("max path error after power cut [m]", err_u,
                             b.unpowered_path_error, err_u <= b.unpowered_path_error,
-                            why["unpowered_path_error"]))
+                            b.sources()["unpowered_path_error"]))
+    if scenario.dropout is not None:
+        travel = stale_travel(run, scenario.dropout)
+        checks.append(Check("pedal travel before the stale encoders are caught [m]", travel,
+                            b.stale_travel, travel <= b.stale_travel, why["stale_travel"]))
     tripped = {lay for lay, _t in run.trips}
     if scenario.expect_trip:
         ok = bool(tripped & set(scenario.expect_trip))
@@ -126,6 +130,30 @@ def evaluate(case: FaultCase, scenario: Scenario, run: FaultRun) -> ScenarioResu
     passed = all(c.passed for c in checks)
     return ScenarioResult(scenario, run, tuple(checks), passed, err_p, err_u,
                           float(np.max(run.pedal_speed)), peak_t4, peak_p4, tts)
+
+
+def stale_travel(run: FaultRun, dropout: tuple[float, float]) -> float:
+    """Pedal travel [m] from the start of a stale-encoder fault to the first trip at or
+    after it, or to the end of the fault if nothing trips during it: ``int |v| dt`` by the
+    trapezoid rule over the run's samples.
+
+    The distance the pedal moves while the controller of DeJong eq. (5) acts on a stale
+    angle (beyond the paper: the SENSOR_STALE layer of sec. 3.9's checks).
+
+    Parameters
+    ----------
+    run : FaultRun
+        The run.
+    dropout : (float, float)
+        Start and length of the fault [s].
+    """
+    t0, length = dropout
+    t1 = min((t for _l, t in run.trips if t >= t0 - 1e-12), default=t0 + length)
+    t1 = min(t1, t0 + length)
+    sel = (run.t >= t0 - 1e-12) & (run.t <= t1 + 1e-12)
+    if np.count_nonzero(sel) < 2:
+        return 0.0
+    return float(np.trapezoid(run.pedal_speed[sel], run.t[sel]))
 
 
 def run_scenario(case: FaultCase, scenario: Scenario,

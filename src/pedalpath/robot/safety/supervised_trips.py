@@ -51,6 +51,9 @@ def trip_reasons(case: FaultCase, run: FaultRun,
         if lay is Layer.PATH_DEVIATION:
             e = float(supervisor_path_error(run, case.device, case.reference)[i])
             what += f": {e * 1e3:.2f} mm > {lim.max_path_error * 1e3:.2f} mm"
+        elif lay is Layer.SENSOR_STALE:
+            what += (f": an encoder unchanged for {lim.stale_time * 1e3:.1f} ms while the "
+                     f"pedal moved at {float(run.pedal_speed[i]):.2f} m/s")
         elif lay is Layer.OVERSPEED:
             w, v = abs(float(run.omega34[i, 0])), float(run.pedal_speed[i])
             what += (f": cadence {w:.2f} rad/s (limit {lim.max_cadence:.2f}), pedal speed "
