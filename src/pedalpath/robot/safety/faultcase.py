@@ -20,7 +20,6 @@ from pedalpath.robot.dynamics.user import UserForce
 from pedalpath.robot.mechanism.device import Device
 from pedalpath.robot.safety.supervisor_types import Layer, SafetyLimits
 
-
 #: Foot length on the pedal when ``[safety]`` states none [m]: an adult shoe (EU 41-42).
 FOOT_LENGTH = 0.26
 @dataclass(frozen=True)

@@ -86,14 +86,14 @@ import math
 from pedalpath.exceptions import DesignError
 from pedalpath.robot.safety.supervisor_types import (
     _SPEC,
+    STALE_ANGLE,
+    STALE_COUPLING_MAX,
     Decision,
     Layer,
     Mode,
     Reading,
     Response,
     SafetyLimits,
-    STALE_ANGLE,
-    STALE_COUPLING_MAX,
     SupervisorState,
     evolve,
 )
