@@ -22,6 +22,8 @@ from pedalpath.robot.safety.supervisor_types import Layer, SafetyLimits
 
 #: Foot length on the pedal when ``[safety]`` states none [m]: an adult shoe (EU 41-42).
 FOOT_LENGTH = 0.26
+
+
 @dataclass(frozen=True)
 class FaultBounds:
     """Pass criteria of the fault scenarios (SI).
