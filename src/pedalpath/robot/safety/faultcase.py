@@ -274,7 +274,8 @@ class Scenario:
     estop_time, power_loss_time : float or None
         When the stop button is pressed / the phase motor loses power [s].
     dropout : (float, float) or None
-        Encoder dropout ``(start, length)`` [s].
+        Encoder dropout ``(start, length)`` [s]: both readings frozen at their last values,
+        unflagged (a stale sensor; the supervisor's SENSOR_STALE layer).
     control_rate : float
         Controller and supervisor sample rate [Hz].
     encoder_counts : int or None
