@@ -140,8 +140,9 @@ class SafetyLimits:
         repetitive users"); without theta3, the power averaged with time constant
         ``power_window`` [s], armed once ``power_window`` has elapsed.
     sensor_timeout : float
-        SENSOR_FAULT trip: longest tolerated encoder dropout [s] (the controller
-        extrapolates through shorter dropouts).
+        SENSOR_FAULT trip: longest tolerated absence of valid encoder samples [s] (a
+        dropout the interface flags, ``Reading.sensor_ok`` false; an unflagged, frozen
+        reading is SENSOR_STALE's).
     stale_time : float
         SENSOR_STALE trip: longest time an encoder reading may stay unchanged [s] while
         the motion predicted for it (its last measured rate integrated, or the other
