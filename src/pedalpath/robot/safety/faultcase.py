@@ -71,9 +71,8 @@ class FaultBounds:
     REASONS: ClassVar[dict[str, str]] = {
         "path_error": "design rule: 5 x DeJong's simulated accuracy (sec. 6.2: under 2 mm), "
                       "an error a user does not feel as a change of path",
-        "unpowered_path_error": "design rule: the farthest the pedal can drift from the path "
-                                "on the constant-phase loops through the cut points, at most "
-                                "a foot's length",
+        "unpowered_path_error": "design rule: half the width of a foot (~10 cm), so the foot "
+                                "stays on a pedal that follows a constant-phase loop",
         "standstill_time": "design rule: about one flywheel time constant I3/b (2.9 s for "
                            "DeJong's 10 kg m^2 and 3.5 N m s, sec. 6.2) plus the brake delay, "
                            "rounded up",

@@ -111,7 +111,7 @@ def evaluate(case: FaultCase, scenario: Scenario, run: FaultRun) -> ScenarioResu
     if scenario.dropout is not None:
         travel = stale_travel(run, scenario.dropout)
         checks.append(Check("pedal travel before the stale encoders are caught [m]", travel,
-                            b.stale_travel, travel <= b.stale_travel, why["stale_travel"]))
+                            b.stale_travel, travel <= b.stale_travel, b.sources()["stale_travel"]))
     tripped = {lay for lay, _t in run.trips}
     if scenario.expect_trip:
         ok = bool(tripped & set(scenario.expect_trip))
