@@ -318,8 +318,9 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
                  encoder_counts=2**17, encoder_noise=TWO_PI / 2**17),
         *(Scenario(f"rate_{r:g}", f"control loop at {r:g} Hz", d, control_rate=r)
           for r in SCENARIO_RATES),
-        Scenario("dropout_20ms", "encoder dropout of 20 ms at the peak torque", d,
-                 dropout=(worst_time, 0.020)),
+        Scenario("dropout_20ms", "encoders frozen (stale, unflagged) for 20 ms at the worst "
+                 "moment", dw, dropout=(worst_time, 0.020), expect_trip=(Layer.SENSOR_STALE,),
+                 must_stop=True),
         Scenario("power_loss", "phase-motor power lost at the worst moment", dw,
                  power_loss_time=worst_time, expect_trip=(Layer.POWER_LOSS,), must_stop=True),
         Scenario("estop", "emergency stop at full speed", ds, estop_time=te,

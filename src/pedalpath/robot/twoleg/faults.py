@@ -147,7 +147,9 @@ def _sense(lc: FaultCase, p: FloatArray, ref: FloatArray, usr: FloatArray, ctl: 
             c4t -= un / (1.0 + fp * fp)
     xt4 = math.hypot(j11 - j12, j21 - j22)  # |d pedal / d theta4|
     r = Reading(t, w3m, abs(th4m - f) * xt4, math.hypot(vx, vz), math.hypot(fx, fz),
-                fx * vx + fz * vz, True, power_ok, False, theta3=th3m)
+                fx * vx + fz * vz, True, power_ok, False, theta3=th3m,
+                encoders=(m[0], m[1]), coupling=(1.0 + fp) / (1.0 - fp) if fp != 1.0
+                else math.inf)
     return r, c3t, c4t, w4m
 
 
@@ -394,7 +396,8 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
     """The dependent-mode scenarios on leg ``leg`` (default: the weaker one,
     the smaller user work per cycle; the right on a tie), times [s]; the user stopping is run
     on the other leg too (``two_legs_other_user_stops``); the encoder faults of the one-leg
-    scenarios on both legs (noise) and on ``leg`` (a 20 ms dropout at its peak torque).
+    scenarios on both legs (noise) and on ``leg`` (its encoders frozen for 20 ms at its peak torque: SENSOR_STALE
+    must catch it).
 
     The safety layers of DeJong sec. 3.9 on the coupled legs of sec. 5 (beyond the paper).
 
@@ -452,8 +455,10 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
         TwoLegScenario("two_legs_encoder_noise", "both legs' encoders 17-bit with 1-count "
                        "noise", duration, leg, encoder_counts=2**17,
                        encoder_noise=2.0 * math.pi / 2**17),
-        TwoLegScenario("two_legs_dropout_20ms", f"the {side} leg's encoders drop out for 20 ms "
-                       "at its peak actuator-4 torque", duration, leg, dropout=(tw, 0.020)),
+        TwoLegScenario("two_legs_dropout_20ms", f"the {side} leg's encoders freeze (stale, "
+                       "unflagged) for 20 ms at its peak actuator-4 torque",
+                       max(duration, tw + b.standstill_time + 0.5), leg, dropout=(tw, 0.020),
+                       expect_trip=(Layer.SENSOR_STALE,), must_stop=True),
     )
 
 
