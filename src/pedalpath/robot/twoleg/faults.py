@@ -396,8 +396,8 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
     """The dependent-mode scenarios on leg ``leg`` (default: the weaker one,
     the smaller user work per cycle; the right on a tie), times [s]; the user stopping is run
     on the other leg too (``two_legs_other_user_stops``); the encoder faults of the one-leg
-    scenarios on both legs (noise) and on ``leg`` (its encoders frozen for 20 ms at its peak torque: SENSOR_STALE
-    must catch it).
+    scenarios on both legs (noise) and on ``leg`` (its encoders frozen for 20 ms at its peak
+    torque: SENSOR_STALE must catch it).
 
     The safety layers of DeJong sec. 3.9 on the coupled legs of sec. 5 (beyond the paper).
 
