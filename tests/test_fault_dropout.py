@@ -10,6 +10,7 @@ nominal runs and a new user's stair climber run in the slow tests.
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import tomllib
@@ -215,10 +216,27 @@ def _stair_climber_mm(folder: Path) -> Path:
 
 
 @pytest.mark.slow
-def test_stair_climbers_dropout_is_caught_by_the_stale_layer(tmp_path):
-    """The new user's stair climber: the standard dropout_20ms (at the scanned worst moment)
-    trips SENSOR_STALE first, before any path deviation, and passes."""
-    fd = load_fault_design(_stair_climber_mm(tmp_path))
+def test_stair_climbers_dropout_is_caught_by_the_stale_layer(tmp_path, capsys):
+    """The new user's stair climber: at the fault runs' default 1 kHz its gains' sampled loop
+    is unstable, a verdict naming the rate to set (exit 1); at that rate the standard
+    dropout_20ms (at the scanned worst moment) trips SENSOR_STALE first, before any path
+    deviation, and passes."""
+    from pedalpath import cli
+
+    f = _stair_climber_mm(tmp_path)
+    assert cli.main(["robot", "faults", str(f), "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert out["passed"] is False and out["codes"] == ["unstable_loop"]
+    (why,) = out["problems"]
+    m = re.search(r"set controller\.sample_rate_hz to at least (\d+) Hz", why)
+    assert m and "1000 Hz (the default)" in why, why
+    rate = float(m.group(1))
+    text = f.read_text(encoding="utf-8")
+    text, k = re.subn(r"(?m)^\[controller\][^\n]*\n", lambda g: g.group(0)
+                      + f"sample_rate_hz = {rate:g}\n", text)
+    assert k == 1
+    f.write_text(text, encoding="utf-8")
+    fd = load_fault_design(f)
     assert fd.simulation.robot.path.name == "stair climber"
     case, probe = _case(fd)
     t_worst, _table = F.worst_power_loss_moment(case, probe)
@@ -228,6 +246,6 @@ def test_stair_climbers_dropout_is_caught_by_the_stale_layer(tmp_path):
     res = FE.run_scenario(case, sc["dropout_20ms"])
     lays = [lay for lay, _t in res.run.trips]
     assert lays[0] is Layer.SENSOR_STALE
-    assert res.run.trips[0][1] == pytest.approx(t_worst - TS + case.limits.stale_time,
+    assert res.run.trips[0][1] == pytest.approx(t_worst - 1.0 / rate + case.limits.stale_time,
                                                 abs=1e-9)
     assert res.passed, [c for c in res.checks if not c.passed]

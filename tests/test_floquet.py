@@ -174,15 +174,20 @@ def test_an_unstable_rate_is_the_scenarios_failure(case) -> None:
 
 
 def test_a_design_rate_that_is_unstable_is_refused(parts) -> None:
-    """The probes run at the design's rate: an unstable one is a DesignError naming
-    controller.sample_rate_hz and the rate that works; one that does not divide the
-    integration rate too."""
+    """The probes run at the design's rate: an unstable one is an UnstableLoopError (the
+    job's verdict) naming controller.sample_rate_hz and the rate to set, 1.25 x the lowest
+    stable one rounded up to a rate the runs can take; one that does not divide the
+    integration rate is a DesignError."""
     dev, _jp, ref, path, users = parts
-    with pytest.raises(DesignError, match=r"controller\.sample_rate_hz: 250 Hz.*Floquet "
-                                          r"radius.*expected at least \d+"):
+    with pytest.raises(F.UnstableLoopError, match=r"controller\.sample_rate_hz: 250 Hz.*"
+                       r"Floquet radius.*set controller\.sample_rate_hz to at least \d+") as e:
         F.prepare_case(dev, ref, users, PathController(stiffness=K, damping=B,
                                                        sample_rate=250.0),
                        desired_path=path, probe_duration=0.2)
+    low = S.lowest_stable_rate(dev, ref, K, B, 9.42)
+    assert e.value.rate == 250.0 and e.value.recommended >= 1.25 * low
+    assert e.value.recommended in (500.0, 1000.0, 2000.0) and e.value.field == (
+        "controller.sample_rate_hz")
     with pytest.raises(DesignError, match=r"controller\.sample_rate_hz: 300 Hz.*divisor"):
         F.prepare_case(dev, ref, users, PathController(stiffness=K, damping=B,
                                                        sample_rate=300.0),

@@ -46,7 +46,11 @@ def parts():
 @pytest.fixture(scope="module")
 def prepared(parts):
     dev, jp, ref, path, users = parts
-    return F.prepare_case(dev, ref, users, PathController(), desired_path=path)
+    # the design states the gains of its slower loops (omega_n T_s of 1 kHz): the stated
+    # 1e5 / 300 alone are unstable below 524 Hz
+    c = PathController()
+    sched = tuple((r, c.stiffness * (r / 1e3) ** 2, c.damping * r / 1e3) for r in (250.0, 500.0))
+    return F.prepare_case(dev, ref, users, replace(c, gain_schedule=sched), desired_path=path)
 
 
 @pytest.fixture(scope="module")
@@ -120,17 +124,19 @@ def test_every_scenario_meets_its_criteria(prepared, results, name):
                                              ("reverse", Layer.USER_STOPPED),
                                              ("saturate4", Layer.OVERLOAD),
                                              ("power_loss", Layer.POWER_LOSS),
-                                             ("estop", Layer.ESTOP)])
+                                             ("estop", Layer.ESTOP),
+                                             ("dropout_20ms", Layer.SENSOR_STALE)])
 def test_the_layer_built_for_the_scenario_trips_first(results, name, layer):
     r = results[name]
     assert r.run.trips[0][0] is layer
     t_event = r.scenario.estop_time or r.scenario.power_loss_time or \
-        (r.scenario.user_events[0][0] if r.scenario.user_events else 0.0)
+        (r.scenario.user_events[0][0] if r.scenario.user_events else 0.0) or \
+        (r.scenario.dropout[0] if r.scenario.dropout else 0.0)
     assert r.run.trips[0][1] >= t_event - 1e-9
 
 
 def test_controlled_scenarios_trip_nothing(results):
-    for name in ("encoder_noise", "rate_250", "rate_500", "rate_1000", "dropout_20ms"):
+    for name in ("encoder_noise", "rate_250", "rate_500", "rate_1000"):
         assert results[name].run.trips == (), name
 
 
@@ -286,11 +292,12 @@ def test_cli_json_and_exit_codes(tmp_path, capsys):
     assert out["rate_note"] == ""
     g = {x["rate_hz"]: x for x in out["sampled_gains"]}
     assert set(g) == {250.0, 500.0, 1000.0}
-    # the design's gains (section 6 example: K = 2e5, B = 400) are for 1 kHz, stable there
-    assert (g[1000.0]["stiffness"], g[1000.0]["damping"], g[1000.0]["factor"]) == (
-        2.0e5, 400.0, 1.0)
-    assert all(0 < x["factor"] <= 1.0 for x in g.values())
-    assert g[250.0]["stiffness"] <= 2.0e5 / 16 and g[250.0]["damping"] <= 400.0 / 4
+    # the section 6 example's gains: K = 2e5, B = 400 at 1 kHz, and the schedule it states
+    # for 250 / 500 Hz (omega_n T_s kept); each stable by its Floquet test
+    assert [(g[r]["stiffness_nm_rad"], g[r]["damping_nms_rad"]) for r in (250.0, 500.0, 1e3)
+            ] == [(1.25e4, 100.0), (5.0e4, 200.0), (2.0e5, 400.0)]
+    assert all(x["stable"] and 0.0 <= x["floquet_radius"] < 1.0 for x in g.values())
+    assert 700.0 < out["lowest_stable_rate_hz"] < 1000.0  # of the stated 2e5 / 400
     for sc in out["scenarios"]:  # every check says why its bound is what it is, and its room
         for c in sc["checks"]:
             assert c["reason"] and "margin" in c
@@ -368,7 +375,8 @@ def test_two_leg_design_appends_the_two_leg_scenarios(two_leg_outcome):
                           "two_legs_dropout_20ms"]
     two = {s["name"]: s for s in out["scenarios"][13:]}
     assert two["two_legs_nominal"]["trips"] == []
-    assert two["two_legs_encoder_noise"]["trips"] == two["two_legs_dropout_20ms"]["trips"] == []
+    assert two["two_legs_encoder_noise"]["trips"] == []
+    assert two["two_legs_dropout_20ms"]["trips"][0]["layer"] == "SENSOR_STALE"
     for name, layer in (("two_legs_one_user_stops", "USER_STOPPED"),
                         ("two_legs_other_user_stops", "USER_STOPPED"),
                         ("two_legs_actuator4_power_loss", "POWER_LOSS"),

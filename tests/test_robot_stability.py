@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from pedalpath.robot.dynamics import stability as S
 from pedalpath.robot.dynamics.control import PathController, Projection
 from pedalpath.robot.dynamics.user import UserForce, UserForceShape, fit_user_force
 from pedalpath.robot.safety.faultcase import Scenario
-from pedalpath.robot.safety.faults import prepare_case, user_variants
+from pedalpath.robot.safety.faults import UnstableLoopError, prepare_case, user_variants
 from pedalpath.robot.safety.faultsim import sampled_gains, simulate_faulted
 from pedalpath.robot.safety.supervisor_types import Layer
 from pedalpath.robot.simulation.analysis import analyze
@@ -133,6 +134,25 @@ def test_work_energy_balance_to_1e6(variant: str) -> None:
     assert energy_balance_residual(E, books, r.window(2)) > 0.1
 
 
+def _stable_case(dev, ref, users, sd, jp, probe_duration,  # type: ignore[no-untyped-def]
+                 controller=None):
+    """The fault case at the design's controller rate, or, where the stated gains are
+    unstable there (a verdict: :class:`UnstableLoopError`), at the rate it recommends, with
+    the gains of a slower loop scaled to keep omega_n T_s (a stated gain schedule)."""
+    c = controller or sd.controller
+    kw = dict(desired_path=sd.robot.path, direction=jp.direction,
+              theta3_start=float(jp.theta3[0]), probe_duration=probe_duration)
+    try:
+        return prepare_case(dev, ref, users, c, **kw)
+    except UnstableLoopError as exc:
+        assert exc.recommended > exc.rate
+        r0 = exc.recommended
+        sched = tuple((r, c.stiffness * (r / r0) ** 2, c.damping * r / r0)
+                      for r in (250.0, 500.0, 1000.0) if r < r0)
+        c = replace(c, sample_rate=r0, gain_schedule=sched)
+        return prepare_case(dev, ref, users, c, **kw)
+
+
 @pytest.mark.parametrize("name", list(PATHS))
 def test_faults_run_on_a_family_of_designs(name: str) -> None:
     """The probe and short scenarios run (no blow-up) on designs that are not shipped; a
@@ -141,16 +161,15 @@ def test_faults_run_on_a_family_of_designs(name: str) -> None:
     dev, jp, ref, user = prepare(sd)
     shape = sd.user.model if isinstance(sd.user.model, UserForceShape) else None
     users = user_variants(user, shape=shape, joint_path=jp, center=sd.robot.path.centroid)
-    case, probe = prepare_case(dev, ref, users, sd.controller, desired_path=sd.robot.path,
-                               direction=jp.direction, theta3_start=float(jp.theta3[0]),
-                               probe_duration=1.5)
-    k, b, c = sampled_gains(case, 1000.0)
-    assert 0.0 < c <= 1.0 and k == pytest.approx(sd.controller.stiffness * c * c)
-    assert S.sampled_radius(k, b, case.theta4_inertia, 1e-3) <= 0.98 + 1e-9
+    case, probe = _stable_case(dev, ref, users, sd, jp, 1.5)
+    k, b = sampled_gains(case, case.gain_rate)
+    assert (k, b) == (sd.controller.stiffness, sd.controller.damping)  # the stated gains
+    assert case.gain_rate > case.lowest_stable_rate  # its Floquet test holds there
     assert np.max(probe.path_error) < 5e-3
-    nominal = simulate_faulted(case, Scenario("nominal", "", 2.0))
+    nominal = simulate_faulted(case, Scenario("nominal", "", 2.0, control_rate=case.gain_rate))
     assert not nominal.trips
-    stop = simulate_faulted(case, Scenario("estop", "", 2.5, estop_time=0.5))
+    stop = simulate_faulted(case, Scenario("estop", "", 2.5, estop_time=0.5,
+                                           control_rate=case.gain_rate))
     assert stop.trips and stop.trips[0][0] is Layer.ESTOP
     assert abs(stop.omega34[-1, 0]) < 0.05
     assert stop.balance_residual < 1e-6
@@ -179,16 +198,19 @@ def test_thresholds_hold_for_users_and_machines_not_seen(path, mass, power, iner
     dev, jp, ref, user = prepare(sd)
     users = user_variants(user, shape=sd.user.model, joint_path=jp,
                           center=sd.robot.path.centroid)
-    case, _probe = prepare_case(dev, ref, users, sd.controller, desired_path=sd.robot.path,
-                                direction=jp.direction, theta3_start=float(jp.theta3[0]),
-                                probe_duration=1.2)
-    assert not simulate_faulted(case, Scenario("nominal", "", 2.0)).trips
+    c = sd.controller
+    if not c.gain_schedule:  # a slower loop states its gains (omega_n T_s of 1 kHz)
+        c = replace(c, gain_schedule=((250.0, c.stiffness / 16.0, c.damping / 4.0),))
+    case, _probe = _stable_case(dev, ref, users, sd, jp, 1.2, c)
+    assert not simulate_faulted(case, Scenario("nominal", "", 2.0,
+                                               control_rate=case.gain_rate)).trips
     assert not simulate_faulted(case, Scenario("slow", "", 1.2, control_rate=250.0)).trips
     # a user standing still may also roll a light flywheel back (REVERSE catches it first)
     for who, layers in (("static", {Layer.USER_STOPPED, Layer.REVERSE}),
                         ("none", {Layer.USER_LEFT}),
                         ("double", {Layer.USER_STOPPED, Layer.USER_LEFT, Layer.OVERSPEED,
                                     Layer.PATH_DEVIATION, Layer.OVERLOAD})):
-        run = simulate_faulted(case, Scenario(who, "", 3.0, user_events=((0.8, who),)))
+        run = simulate_faulted(case, Scenario(who, "", 3.0, user_events=((0.8, who),),
+                                              control_rate=case.gain_rate))
         assert run.trips and run.trips[0][1] >= 0.8, who
         assert {lay for lay, _t in run.trips} & layers, who

@@ -137,27 +137,27 @@ def test_the_stronger_legs_user_stopping_is_caught_on_that_leg(results):
 
 
 def test_encoder_faults_on_the_legs(results):
-    """Noise and quantization on both legs' encoders, a 20 ms loss of the weak leg's: no
-    layer trips and both stay within the bounds; the dropout run is the nominal run up to
-    the dropout (the same numbers), then the faulted leg's error grows while the other's
-    barely moves."""
+    """Noise and quantization on both legs' encoders: no layer trips, within the bounds.
+    The weak leg's encoders frozen for 20 ms: the run is the nominal run up to the freeze
+    (the same numbers), then SENSOR_STALE trips on that leg first, during the freeze."""
     nom = results["two_legs_nominal"].run
     noisy = results["two_legs_encoder_noise"]
     assert noisy.passed and noisy.run.trips == ()
     e_nom, e_noisy = (float(np.max(r.path_error)) for r in (nom, noisy.run))
     assert e_nom < e_noisy < 2e-3  # DeJong sec. 6.2: "less than 2 mm"
     drop = results["two_legs_dropout_20ms"]
-    assert drop.passed and drop.run.trips == ()
+    assert drop.passed, [c for c in drop.checks if not c.passed]
     t0, length = drop.scenario.dropout
     leg = drop.scenario.leg
-    before = drop.run.t < t0 - 1e-9
-    np.testing.assert_array_equal(drop.run.z[before], nom.z[before])
-    during = (drop.run.t >= t0) & (drop.run.t <= t0 + length + 0.03)
-    grew = np.max(drop.run.path_error[during, leg] - nom.path_error[during, leg])
-    other = np.max(np.abs(drop.run.path_error[during, 1 - leg]
-                          - nom.path_error[during, 1 - leg]))
-    assert grew > 1e-4 and other < 0.2 * grew
-    assert float(np.max(drop.run.path_error)) < BOUNDS.path_error
+    k = int(np.sum(nom.t < t0 - 1e-9))  # the samples before the freeze
+    assert 0 < k < nom.t.size
+    np.testing.assert_array_equal(drop.run.z[:k], nom.z[:k])
+    # the frozen leg is caught as stale, on that leg, first, within the stale time
+    i, first, t = drop.run.trips[0]
+    assert (i, first) == (leg, Layer.SENSOR_STALE)
+    assert t0 <= t <= t0 + length
+    assert float(np.max(drop.run.path_error[drop.run.powered[:, leg], leg])) \
+        < BOUNDS.path_error
 
 
 def test_power_loss_zeroes_that_legs_torque_and_the_machine_stops(results):

@@ -31,7 +31,12 @@ from pedalpath.jobs.fault_ratings import rating_sources, stated_ratings
 from pedalpath.jobs.robot_simulate import PathRefused, RefusedSimulation, _prepared
 from pedalpath.robot.dynamics.user import UserForceShape
 from pedalpath.robot.safety.faultcase import FaultCase
-from pedalpath.robot.safety.faults import prepare_case, run_all, user_variants
+from pedalpath.robot.safety.faults import (
+    UnstableLoopError,
+    prepare_case,
+    run_all,
+    user_variants,
+)
 from pedalpath.robot.safety.faults_eval import ScenarioResult
 from pedalpath.robot.safety.faultsim import BOOKS
 from pedalpath.robot.safety.supervisor_types import LAYER_TABLE, SafetyLimits
@@ -84,8 +89,10 @@ class RefusedFaults:
 
     def to_dict(self) -> dict[str, Any]:
         """The ``--json`` object: the verdict and why, no scenario run."""
+        # an unstable controller refuses the run, not the path
+        valid = set(self.refused.codes) == {"unstable_loop"}
         return {"file": self.design.simulation.robot.source, "passed": False, "ok": False,
-                "valid": False, "problems": list(self.refused.problems),
+                "valid": valid, "problems": list(self.refused.problems),
                 "codes": list(self.refused.codes), "scenarios": [],
                 "seconds": self.refused.seconds}
 
@@ -135,11 +142,14 @@ def run_faults(design: FaultDesign, progress: Callable[[str], None] | None = Non
     users = user_variants(user, shape=shape, joint_path=jp, center=sd.robot.path.centroid)
     sf = design.safety
     over, stated = stated_ratings(sd, sf)
-    case, probe = prepare_case(device, ref, users, sd.controller, desired_path=sd.robot.path,
-                               bounds=sf.bounds, limit_overrides=over,
-                               direction=jp.direction,
-                               initial_cadence=sd.simulation.initial_cadence, rate=sf.rate,
-                               feedforward=sf.feedforward, theta3_start=float(jp.theta3[0]))
+    try:
+        case, probe = prepare_case(device, ref, users, sd.controller,
+                                   desired_path=sd.robot.path, bounds=sf.bounds,
+                                   limit_overrides=over, direction=jp.direction,
+                                   initial_cadence=sd.simulation.initial_cadence, rate=sf.rate,
+                                   feedforward=sf.feedforward, theta3_start=float(jp.theta3[0]))
+    except UnstableLoopError as exc:  # a verdict on the design: no run can start there
+        raise PathRefused(str(exc), field=exc.field, code="unstable_loop") from exc
     results = run_all(case, probe, duration=sf.duration, progress=progress, only=only)
     if only is not None and not results:
         raise DesignError(f"scenario: {only!r}; expected a one-leg fault scenario",

@@ -331,12 +331,33 @@ def standard_scenarios(case: FaultCase, *, worst_time: float, nominal_peak_torqu
                  for sc in scenarios)
 
 
-#: Margin on the Floquet-lowest stable rate of a rate the fault runs recommend [-], and the
-#: step it is rounded up to [Hz]: the one-turn test bounds the growth per turn, not within
-#: it, and the loop grows on the light stretches of a path (DeJong's section 6 machine:
-#: lowest stable rate 732 Hz; a nominal run blows up at 750 Hz from a growth of 8e7 within
-#: a turn, and runs at 800 Hz).
-RATE_MARGIN, RATE_STEP = 1.25, 50.0
+#: Margin on the Floquet-lowest stable rate of a rate the fault runs recommend [-]: the
+#: one-turn test bounds the growth per turn, not within it, and the loop grows on the light
+#: stretches of a path (DeJong's section 6 machine: lowest stable rate 732 Hz; a nominal
+#: run blows up at 750 Hz from a growth of 8e7 within a turn, and runs at 800 Hz).
+RATE_MARGIN = 1.25
+
+
+def recommended_rate(lowest_stable: float) -> float:
+    """The control rate [Hz] the fault runs recommend for gains whose lowest stable rate
+    (Floquet, :func:`pedalpath.robot.dynamics.stability.lowest_stable_rate`) is
+    ``lowest_stable``: the first of 250, 500 Hz and the multiples of 1 kHz (rates the fault
+    runs' integration can take) at least :data:`RATE_MARGIN` above it (beyond the paper:
+    DeJong's loop runs at 1 kHz, sec. 5.5)."""
+    want = RATE_MARGIN * lowest_stable
+    for r in (250.0, 500.0):
+        if r >= want:
+            return r
+    return 1000.0 * math.ceil(want / 1000.0 - 1e-12)
+
+
+class UnstableLoopError(DesignError):
+    """The design's sampled path controller is unstable at its own rate (no fault run can
+    start there): ``rate`` [Hz] and the ``recommended`` rate [Hz] (:func:`recommended_rate`)."""
+
+    def __init__(self, message: str, rate: float, recommended: float) -> None:
+        super().__init__(message, field="controller.sample_rate_hz")
+        self.rate, self.recommended = float(rate), float(recommended)
 
 
 def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, UserForce],
@@ -398,8 +419,10 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
     Raises
     ------
     DesignError
-        ``controller.sample_rate_hz`` that does not divide the integration rate, or at which
-        the design's gains are unstable (as ``robot simulate`` refuses it).
+        ``controller.sample_rate_hz`` that does not divide the integration rate.
+    UnstableLoopError
+        The design's gains are unstable at its own controller rate (a verdict on the
+        design: :func:`pedalpath.jobs.robot_faults.run_faults` reports it as one).
     """
     big = SafetyLimits(torque_rating_4=1e9, power_rating_4=1e12, torque_rating_3=1e9,
                        power_rating_3=1e12, max_path_error=1.0, max_pedal_speed=1e3,
@@ -426,12 +449,11 @@ def prepare_case(device: Device, reference: Theta4Reference, users: dict[str, Us
                      rate_note=note, lowest_stable_rate=low)
     loops = {r: loop_check(case, r) for r in sorted({own, *SCENARIO_RATES})}
     if not loops[own].passed:  # the probes and the scenarios naming no rate run here
-        need = RATE_STEP * math.ceil(RATE_MARGIN * low / RATE_STEP)
-        raise DesignError(f"{key}: {own:g} Hz" + (" (the default)" if controller.sample_rate
-                                                   is None else "")
-                          + f"; {loops[own].reason}; expected at least {need:g} Hz "
-                          f"({RATE_MARGIN:g} x the lowest stable rate) or lower gains",
-                          field=key)
+        need = recommended_rate(low)
+        raise UnstableLoopError(
+            f"{key}: {own:g} Hz" + (" (the default)" if controller.sample_rate is None else "")
+            + f"; {loops[own].reason}; set {key} to at least {need:g} Hz ({RATE_MARGIN:g} x "
+            "the lowest stable rate) or lower the gains", own, need)
     probe = simulate_faulted(case, Scenario("probe", "nominal probe", probe_duration,
                                             control_rate=own))
     if limits is None:  # the thresholds also see the slowest stable scenario rate
