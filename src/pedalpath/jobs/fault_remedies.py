@@ -50,6 +50,10 @@ from pedalpath.exceptions import DesignError, SimulationError
 if TYPE_CHECKING:
     from pedalpath.jobs.robot_faults import FaultsOutcome
 
+#: The fault job's ``run_faults(design, progress=None, *, only=None, remedies=True)``: handed
+#: in by the job (:func:`with_remedies`), so that this module does not import it back.
+Runner = Callable[..., "FaultsOutcome"]
+
 __all__ = ["FULL_RUNS", "Remedy", "ScenarioRemedies", "current_value", "find_remedies",
            "remedy_keys", "search_bounds", "with_remedies", "with_value"]
 
@@ -140,7 +144,15 @@ def _doc_value(doc: dict[str, Any], key: str) -> Any:
 def current_value(o: FaultsOutcome, key: str) -> float | None:
     """The design's value of ``key`` in the file's unit: the file's, else what the job used
     (a derived supervisor limit, a default); None where there is none (a continuous
-    controller has no ``sample_rate_hz``)."""
+    controller has no ``sample_rate_hz``).
+
+    Parameters
+    ----------
+    o : FaultsOutcome
+        The fault job's outcome.
+    key : str
+        A design-file key (dotted).
+    """
     v = _doc_value(o.design.document or {}, key)
     if isinstance(v, (int, float)) and not isinstance(v, bool):
         return float(v)
@@ -158,7 +170,17 @@ def current_value(o: FaultsOutcome, key: str) -> float | None:
 
 def search_bounds(key: str, value: float, settings: RemedySettings) -> tuple[float, float]:
     """The values the search may give ``key`` (the file's unit): ``[faults.remedies.bounds]``,
-    else the default reach from ``value`` (:data:`pedalpath.design.safety.REMEDY_PARAMETERS`)."""
+    else the default reach from ``value`` (:data:`pedalpath.design.safety.REMEDY_PARAMETERS`).
+
+    Parameters
+    ----------
+    key : str
+        A design-file key (dotted).
+    value : float
+        Its value in the design (the file's unit).
+    settings : RemedySettings
+        The ``[faults.remedies]`` settings.
+    """
     if key in settings.bounds:
         return settings.bounds[key]
     f = settings.max_factor
@@ -172,7 +194,17 @@ def search_bounds(key: str, value: float, settings: RemedySettings) -> tuple[flo
 
 def with_value(doc: dict[str, Any], key: str, value: float) -> dict[str, Any]:
     """A deep copy of the design document with ``key`` (dotted) set to ``value``, its tables
-    made where the file has none."""
+    made where the file has none.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed design document.
+    key : str
+        A design-file key (dotted).
+    value : float
+        The new value (the file's unit).
+    """
     out = copy.deepcopy(doc)
     node = out
     *tables, name = key.split(".")
@@ -210,10 +242,10 @@ def _load(o: FaultsOutcome, doc: dict[str, Any]) -> FaultDesign:
 
 
 def _passes(o: FaultsOutcome, scenario: str, key: str, value: float,
-            progress: Callable[[str], None] | None) -> bool:
+            progress: Callable[[str], None] | None, run_faults: Runner) -> bool:
     """Whether ``scenario`` alone passes with ``key`` = ``value``; a design the job refuses
     or cannot simulate there does not pass."""
-    from pedalpath.jobs.robot_faults import PathRefused, run_faults
+    from pedalpath.jobs.robot_simulate import PathRefused
 
     if progress is not None:
         progress(f"remedy for {scenario}: {key} = {value:.4g}")
@@ -226,12 +258,31 @@ def _passes(o: FaultsOutcome, scenario: str, key: str, value: float,
     return bool(r.results[0].passed)
 
 
-def find_remedies(o: FaultsOutcome, scenario: str,
+def find_remedies(o: FaultsOutcome, scenario: str, run_faults: Runner,
                   progress: Callable[[str], None] | None = None,
                   full_runs: dict[tuple[str, float], FaultsOutcome] | None = None
                   ) -> ScenarioRemedies:
     """The remedies of the failing one-leg ``scenario`` of the outcome ``o`` (module
-    docstring); ``full_runs`` caches the runs through every scenario by (key, value)."""
+    docstring).
+
+    Parameters
+    ----------
+    o : FaultsOutcome
+        The fault job's outcome for the design.
+    scenario : str
+        The failing scenario's name.
+    run_faults : callable
+        The fault job's runner (:data:`Runner`).
+    progress : callable, optional
+        ``progress(text)`` before each run.
+    full_runs : dict, optional
+        Cache of the runs through every scenario, by (key, value).
+
+    Returns
+    -------
+    ScenarioRemedies
+        The remedies found, best first, and a note.
+    """
     s = o.design.remedies
     arms: list[_Arm] = []
     skipped: list[str] = []
@@ -256,7 +307,7 @@ def find_remedies(o: FaultsOutcome, scenario: str,
             cut = True
             break
         runs += 1
-        if not _passes(o, scenario, a.key, a.far, progress):
+        if not _passes(o, scenario, a.key, a.far, progress, run_faults):
             a.dead = True
             continue
         a.ok = a.far
@@ -265,7 +316,7 @@ def find_remedies(o: FaultsOutcome, scenario: str,
                 cut = True
                 break
             runs += 1
-            if _passes(o, scenario, a.key, a.near, progress):
+            if _passes(o, scenario, a.key, a.near, progress, run_faults):
                 a.ok, a.tight = a.near, True
             else:
                 a.fail = a.near
@@ -283,7 +334,7 @@ def find_remedies(o: FaultsOutcome, scenario: str,
             a.tight = True
             continue
         runs += 1
-        if _passes(o, scenario, a.key, mid, progress):
+        if _passes(o, scenario, a.key, mid, progress, run_faults):
             a.ok = mid
         else:
             a.fail = mid
@@ -295,7 +346,8 @@ def find_remedies(o: FaultsOutcome, scenario: str,
             if a.key not in best or r.change < best[a.key].change:
                 best[a.key] = r
     found = sorted(best.values(), key=lambda r: r.change)
-    found = _run_through(o, scenario, found, progress, {} if full_runs is None else full_runs)
+    found = _run_through(o, scenario, found, progress, {} if full_runs is None else full_runs,
+                         run_faults)
     note = None
     if not found:
         note = ("no single parameter within the search bounds makes it pass (tried: "
@@ -311,10 +363,11 @@ def find_remedies(o: FaultsOutcome, scenario: str,
 
 def _run_through(o: FaultsOutcome, scenario: str, found: list[Remedy],
                  progress: Callable[[str], None] | None,
-                 cache: dict[tuple[str, float], FaultsOutcome]) -> list[Remedy]:
+                 cache: dict[tuple[str, float], FaultsOutcome],
+                 run_faults: Runner) -> list[Remedy]:
     """The best remedies run through every scenario (``breaks``, ``also_fixes``): the best,
     and the next while the one before breaks a scenario, at most :data:`FULL_RUNS`."""
-    from pedalpath.jobs.robot_faults import PathRefused, run_faults
+    from pedalpath.jobs.robot_simulate import PathRefused
 
     before = {r.scenario.name: r.passed for r in o.results + o.two_leg_results}
     out = list(found)
@@ -342,19 +395,44 @@ def _run_through(o: FaultsOutcome, scenario: str, found: list[Remedy],
     return out
 
 
-def with_remedies(o: FaultsOutcome,
+def with_remedies(o: FaultsOutcome, run_faults: Runner,
                   progress: Callable[[str], None] | None = None) -> FaultsOutcome:
-    """``o`` with the remedies of each failing one-leg scenario (:func:`find_remedies`)."""
+    """``o`` with the remedies of each failing one-leg scenario (:func:`find_remedies`).
+
+    Parameters
+    ----------
+    o : FaultsOutcome
+        The fault job's outcome.
+    run_faults : callable
+        The fault job's runner (:data:`Runner`).
+    progress : callable, optional
+        ``progress(text)`` before each run.
+
+    Returns
+    -------
+    FaultsOutcome
+        ``o`` with ``remedies``.
+    """
     if o.design.document is None:
         return o
     cache: dict[tuple[str, float], FaultsOutcome] = {}
-    found = {r.scenario.name: find_remedies(o, r.scenario.name, progress, cache)
+    found = {r.scenario.name: find_remedies(o, r.scenario.name, run_faults, progress, cache)
              for r in o.results if not r.passed}
     return replace(o, remedies=found)
 
 
 def remedy_keys(o: FaultsOutcome, scenario: str, passed: bool) -> dict[str, Any]:
-    """The ``remedies`` and ``remedy_note`` keys of one scenario of the ``--json`` object."""
+    """The ``remedies`` and ``remedy_note`` keys of one scenario of the ``--json`` object.
+
+    Parameters
+    ----------
+    o : FaultsOutcome
+        The fault job's outcome.
+    scenario : str
+        The scenario's name.
+    passed : bool
+        Whether it passed.
+    """
     if passed:
         return {"remedies": [], "remedy_note": None}
     found = o.remedies.get(scenario)

@@ -169,7 +169,7 @@ def run_faults(design: FaultDesign, progress: Callable[[str], None] | None = Non
     if remedies and only is None and not out.passed and design.remedies.enabled:
         from pedalpath.jobs.fault_remedies import with_remedies
 
-        out = with_remedies(out, progress)
+        out = with_remedies(out, run_faults, progress)
     return out
 
 

@@ -249,7 +249,8 @@ def sampled_transition(K: float, B: float, m: FloatArray, ts: float) -> FloatArr
 def monodromy_radius(A: FloatArray) -> float:
     """Spectral radius of ``A_{n-1} ... A_1 A_0`` (inf where it overflows).
 
-    Floquet's one-period map of a periodic linear recurrence (beyond the paper).  The product
+    Floquet's one-period map of a periodic linear recurrence: over one turn, that of the eq. (5)
+    loop (beyond the paper).  The product
     is formed pairwise, each partial product scaled by its largest entry and the scales
     summed as logarithms, so that a radius of ``0.5^5000`` or ``2^5000`` is still found.
 

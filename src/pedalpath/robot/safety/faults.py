@@ -343,7 +343,13 @@ def recommended_rate(lowest_stable: float) -> float:
     (Floquet, :func:`pedalpath.robot.dynamics.stability.lowest_stable_rate`) is
     ``lowest_stable``: the first of 250, 500 Hz and the multiples of 1 kHz (rates the fault
     runs' integration can take) at least :data:`RATE_MARGIN` above it (beyond the paper:
-    DeJong's loop runs at 1 kHz, sec. 5.5)."""
+    DeJong's loop runs at 1 kHz, sec. 5.5).
+
+    Parameters
+    ----------
+    lowest_stable : float
+        The gains' lowest stable control rate [Hz].
+    """
     want = RATE_MARGIN * lowest_stable
     for r in (250.0, 500.0):
         if r >= want:
