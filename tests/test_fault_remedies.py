@@ -24,12 +24,15 @@ from pedalpath.jobs.robot_faults import run_faults, to_json
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "dejong_section6.toml"
-#: Shorter stopping scenarios (standstill within 1.5 s; the example stops within 0.94 s).
+#: Shorter stopping scenarios (standstill within 1.5 s; the example stops within 0.94 s), a
+#: weak flywheel brake, and a stated 50 mm drift bound after a cut (the derived one is far
+#: looser on this path: a weak brake would then still pass).
 SAFETY = """
 [safety]
 hold_torque_3_nm = 50.0
 standstill_time_s = 1.5
 duration_s = 2.0
+unpowered_path_error_bound_mm = 50.0
 """
 
 
@@ -80,7 +83,8 @@ def test_each_remedy_written_back_makes_its_scenario_pass(tmp_path, capsys) -> N
     o = run_faults(design)
     j = to_json(o)
     failing = [s["name"] for s in j["scenarios"] if not s["passed"]]
-    assert set(failing) == {"estop", "power_loss"}  # the phase drifts after the cut
+    # the phase drifts after the cut: the e-stop, the power cut, and the stale-encoder cut
+    assert set(failing) == {"estop", "power_loss", "dropout_20ms"}
     for s in j["scenarios"]:
         if s["passed"]:
             assert s["remedies"] == [] and s["remedy_note"] is None
@@ -110,7 +114,7 @@ def test_each_remedy_written_back_makes_its_scenario_pass(tmp_path, capsys) -> N
         assert rc == (0 if all(s["passed"] for s in jf["scenarios"]) else 1)
     # a power cut at the worst moment needs the stronger brake: its remedy fixes both
     pl, es = _scenario(j, "power_loss")["remedies"][0], _scenario(j, "estop")["remedies"][0]
-    assert pl["to"] > es["to"] and pl["also_fixes"] == ["estop"]
+    assert pl["to"] > es["to"] and "estop" in pl["also_fixes"]
     # brute force on the e-stop: a scan of the brake torque agrees with the bracket
     doc = design.document
     assert not _passes_alone(doc, f.parent, "estop", 0.9 * es["to"])
