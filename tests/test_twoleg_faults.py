@@ -243,3 +243,27 @@ def test_design_legs_builds_the_dependent_machine_of_the_example():
     with pytest.raises(DesignError) as e:
         TFE.design_legs(sd, replace(legs, mode="independent"))
     assert e.value.field == "legs.mode"
+
+
+def test_a_leg_whose_sampled_loop_is_unstable_is_refused_naming_the_leg_and_rate(machine):
+    """The right leg's gains 16x / 4x stiffer (omega_n T_s four times the left's): its 1 kHz
+    loop is unstable by the Floquet test, so no run starts (the job's verdict
+    ``unstable_loop``), and the rate named is 1.25 x that leg's lowest stable rate or more."""
+    from pedalpath.robot.dynamics.stability import lowest_stable_rate
+    from pedalpath.robot.safety.faults import UnstableLoopError
+
+    left, right, opts = machine
+    c = right.controller
+    stiff = replace(right, controller=replace(c, stiffness=16.0 * c.stiffness,
+                                              damping=4.0 * c.damping))
+    with pytest.raises(UnstableLoopError, match=r"1000 Hz on the right leg; .*Floquet radius"
+                       r".*set controller\.sample_rate_hz to at least \d+ Hz") as e:
+        TF.prepare_two_leg_case(left, stiff, SHAFT, bounds=BOUNDS, probe_duration=0.5, **opts)
+    low = lowest_stable_rate(stiff.device, stiff.reference, 16.0 * c.stiffness,
+                             4.0 * c.damping, opts.get("initial_cadence", 9.42),
+                             projection=c.projection)
+    assert low > 1000.0 and e.value.recommended >= 1.25 * low
+    # the left leg alone as stiff is refused the same way, naming the left leg
+    with pytest.raises(UnstableLoopError, match="on the left leg"):
+        TF.prepare_two_leg_case(replace(left, controller=stiff.controller), right, SHAFT,
+                                bounds=BOUNDS, probe_duration=0.5, **opts)

@@ -161,9 +161,12 @@ def run_faults(design: FaultDesign, progress: Callable[[str], None] | None = Non
         from pedalpath.robot.twoleg.faults_eval import design_legs
 
         left, right, shaft, opts = design_legs(sd, legs)
-        two = run_two_leg_faults(left, right, shaft, duration=sf.duration, progress=progress,
-                                 rate=sf.rate, bounds=sf.bounds, feedforward=sf.feedforward,
-                                 limit_overrides=over, **opts)
+        try:
+            two = run_two_leg_faults(left, right, shaft, duration=sf.duration,
+                                     progress=progress, rate=sf.rate, bounds=sf.bounds,
+                                     feedforward=sf.feedforward, limit_overrides=over, **opts)
+        except UnstableLoopError as exc:  # a leg's own loop: a verdict, as for one leg
+            raise PathRefused(str(exc), field=exc.field, code="unstable_loop") from exc
     sources = rating_sources(stated, None if sd.electrical is None else sd.electrical.layout)
     out = FaultsOutcome(design, case, results, time.perf_counter() - t0, two, sources)
     if remedies and only is None and not out.passed and design.remedies.enabled:

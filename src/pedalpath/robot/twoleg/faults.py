@@ -40,10 +40,17 @@ from numpy.typing import NDArray
 from pedalpath.exceptions import DesignError, SimulationError
 from pedalpath.robot.dynamics import _kernels as DK
 from pedalpath.robot.dynamics import model as dyn
-from pedalpath.robot.dynamics.stability import effective_inertia
+from pedalpath.robot.dynamics.stability import effective_inertia, lowest_stable_rate
 from pedalpath.robot.safety._kernels import B_ANCHOR, B_C, B_K, B_ON, B_T, N_BRAKE
 from pedalpath.robot.safety.faultcase import FaultBounds, FaultCase, Scenario
-from pedalpath.robot.safety.faults import fault_rate, user_variants, worst_moment
+from pedalpath.robot.safety.faults import (
+    UnstableLoopError,
+    fault_rate,
+    loop_check,
+    recommended_rate,
+    user_variants,
+    worst_moment,
+)
 from pedalpath.robot.safety.faults_limits import default_limits
 from pedalpath.robot.safety.faultsim import BRAKE_STIFFNESS, _Encoder, sampled_gains
 from pedalpath.robot.safety.supervisor import initial_state, supervise
@@ -377,6 +384,17 @@ def prepare_two_leg_case(left: LegModel, right: LegModel, shaft: Any, *,
                              m4, note))
     case = TwoLegCase((lcs[0], lcs[1]), (left, right), shaft.flywheel_inertia, shaft.damping,
                       max(rates), bounds=bounds or FaultBounds())
+    for side, lc in zip(SIDES, lcs, strict=True):  # each leg's sampled loop, as one leg's
+        chk = loop_check(lc, case.control_rate)
+        if not chk.passed:
+            low = lowest_stable_rate(lc.device, lc.reference, *sampled_gains(
+                lc, case.control_rate), direction * initial_cadence,
+                projection=lc.controller.projection)
+            need = recommended_rate(low)
+            raise UnstableLoopError(
+                f"controller.sample_rate_hz: {case.control_rate:g} Hz on the {side} leg; "
+                f"{chk.reason}; set controller.sample_rate_hz to at least {need:g} Hz or "
+                "lower the gains", case.control_rate, need)
     probe = simulate_two_legs_faulted(case, TwoLegScenario("probe", "nominal probe",
                                                            probe_duration))
     lims = []
