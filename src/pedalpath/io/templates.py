@@ -282,6 +282,10 @@ projection = "normal"                 # "normal" (Euclidean normal in theta34, d
                                       # lowest meeting check.fourier_tol)
 # sample_rate_hz = 1000.0             # discrete-time controller, Hz (> 0; omit: continuous)
 # encoder_counts = 65536              # encoder counts per turn (>= 4; omit: exact angles)
+gain_schedule = [                     # gains of slower sampled loops (robot faults' 250 and
+  { rate_hz = 250.0, stiffness = 1.25e4, damping = 100.0 },   # 500 Hz scenarios): K, B
+  { rate_hz = 500.0, stiffness = 5.0e4, damping = 200.0 },    # x (r/1 kHz)^2, r/1 kHz
+]                                     # (omit: the gains above at every rate)
 enabled = true                        # false: no controller
 
 [simulation]
