@@ -225,3 +225,43 @@ def test_a_sweep_sample_is_its_verdict_without_a_remedy_search() -> None:
     p = make_payload("robot_faults", {"faults": {"remedies": {"enabled": True}}}, ".", [], [])
     assert p["base"]["faults"]["remedies"]["enabled"] is True
     assert "faults" not in make_payload("robot_simulate", {}, ".", [], [])["base"]
+
+
+@pytest.mark.slow
+def test_a_rate_whose_loop_is_unstable_gets_the_gains_to_state(tmp_path, capsys) -> None:
+    """A new design without a gain schedule: its 250 / 500 Hz loops are unstable with the
+    1 kHz gains (Floquet), which no single parameter fixes.  The note gives the schedule
+    entry to state (the 1 kHz loop's omega_n T_s); written into the file, the real command
+    passes both scenarios."""
+    import tomllib
+
+    from pedalpath.io.templates import render
+
+    text = render("robot", simulate=True)
+    text = re.sub(r"(?ms)^gain_schedule = \[.*?^\][^\n]*\n", "", text)
+    assert "gain_schedule" not in tomllib.loads(text)["controller"]
+    text = re.sub(r"(?ms)^\[path\].*?(?=^# Dimensioning)",
+                  '[path]\nname = "large"\nshape = "ellipse"\ncenter = [0.0, 45.0]\n'
+                  "axes = [32.0, 13.0]\ntilt_deg = -6.0\nn = 72\n\n", text)
+    f = tmp_path / "large.toml"
+    f.write_text(text + "\n[safety]\nduration_s = 3.0\n", encoding="utf-8")
+    rc, j = _cli_json([str(f)], capsys)
+    assert rc == 1
+    entries = []
+    for name in ("rate_250", "rate_500"):
+        s = _scenario(j, name)
+        assert not s["passed"] and s["remedies"] == []
+        m = re.search(r"gain_schedule = \[(\{[^}]*\})\].*: " + name + " passes$",
+                      s["remedy_note"])
+        assert m, s["remedy_note"]
+        entries.append(m.group(1))
+    assert [x["name"] for x in j["scenarios"] if not x["passed"]] == ["rate_250", "rate_500"]
+    fixed = re.sub(r"(?m)^\[controller\][^\n]*\n",
+                   lambda g: g.group(0) + "gain_schedule = [" + ", ".join(entries) + "]\n",
+                   f.read_text(encoding="utf-8"), count=1)
+    f.write_text(fixed, encoding="utf-8")
+    rc, j2 = _cli_json([str(f), "--no-remedies"], capsys)
+    assert rc == 0 and all(x["passed"] for x in j2["scenarios"])
+    g = {x["rate_hz"]: x for x in j2["sampled_gains"]}
+    assert g[250.0]["stiffness_nm_rad"] == pytest.approx(2.0e5 / 16)
+    assert g[500.0]["damping_nms_rad"] == pytest.approx(400.0 / 2)

@@ -258,6 +258,45 @@ def _passes(o: FaultsOutcome, scenario: str, key: str, value: float,
     return bool(r.results[0].passed)
 
 
+def _schedule_remedy(o: FaultsOutcome, scenario: str, run_faults: Runner,
+                     progress: Callable[[str], None] | None) -> ScenarioRemedies | None:
+    """For a scenario whose loop at a rate other than the design's is unstable with the
+    design's gains (its Floquet check fails), the one change that fits: gains stated for that
+    rate, ``[controller] gain_schedule``, with the design rate's ``omega_n T_s`` (K by
+    ``(r / r0)^2``, B by ``r / r0``; DeJong eq. (5) sampled), checked by a run of the
+    scenario; None for any other failure (a single-parameter search follows)."""
+    from pedalpath.robot.safety.faults import LoopCheck
+
+    res = [r for r in o.results if r.scenario.name == scenario]
+    loop = [c for c in (res[0].checks if res else ()) if isinstance(c, LoopCheck)
+            and not c.passed]
+    r0 = float(o.case.gain_rate)
+    if not loop or o.design.document is None or abs(loop[0].rate - r0) <= 1e-9 * r0:
+        return None
+    r = float(loop[0].rate)
+    k0, b0 = o.case.controller.gains_at(r0)
+    entry = {"rate_hz": r, "stiffness": _sig(k0 * (r / r0) ** 2), "damping": _sig(b0 * r / r0)}
+    doc = copy.deepcopy(o.design.document)
+    ctl = doc.setdefault("controller", {})
+    ctl["gain_schedule"] = [g for g in ctl.get("gain_schedule", [])
+                            if abs(float(g.get("rate_hz", -1.0)) - r) > 1e-9 * r] + [entry]
+    if progress is not None:
+        progress(f"remedy for {scenario}: controller.gain_schedule at {r:g} Hz")
+    from pedalpath.jobs.robot_simulate import PathRefused
+
+    try:
+        ok = bool(run_faults(_load(o, doc), only=scenario, remedies=False).results[0].passed)
+    except (DesignError, PathRefused, SimulationError):
+        ok = False
+    stated = (f"{{ rate_hz = {r:g}, stiffness = {entry['stiffness']:.4g}, damping = "
+              f"{entry['damping']:.4g} }}")
+    note = (f"the design's gains are unstable at {r:g} Hz, and no other single parameter is "
+            f"the fix: state gains for that rate, [controller] gain_schedule = [{stated}] "
+            f"(the omega_n T_s of its {r0:g} Hz loop): {scenario} "
+            + ("passes" if ok else "still fails with them"))
+    return ScenarioRemedies(scenario, (), note, 1)
+
+
 def find_remedies(o: FaultsOutcome, scenario: str, run_faults: Runner,
                   progress: Callable[[str], None] | None = None,
                   full_runs: dict[tuple[str, float], FaultsOutcome] | None = None
@@ -283,6 +322,9 @@ def find_remedies(o: FaultsOutcome, scenario: str, run_faults: Runner,
     ScenarioRemedies
         The remedies found, best first, and a note.
     """
+    sched = _schedule_remedy(o, scenario, run_faults, progress)
+    if sched is not None:
+        return sched
     s = o.design.remedies
     arms: list[_Arm] = []
     skipped: list[str] = []
