@@ -11,6 +11,8 @@ import os
 import pytest
 from hypothesis import settings
 
+from _browser import server_url  # noqa: F401  (the served app, for the page tests)
+
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI") == "true":
     settings.load_profile("ci")

@@ -12,23 +12,16 @@ Without /usr/bin/chromium the tests are skipped, except under ``CI=true`` where 
 from __future__ import annotations
 
 import json
-import os
 import re
-import socket
-import threading
-import time
-from collections.abc import Iterator
 from decimal import Decimal
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from _browser import ARGS, CHROMIUM, need_browser
 from _json_compare import without
 
-CHROMIUM = Path("/usr/bin/chromium")
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
 TIMING = {"seconds", "file"}
 #: A fault job of the page's default design: about 13 s on a 2-core machine.
 JOB_TIMEOUT_MS = 240_000
@@ -49,34 +42,7 @@ PAGE_DOC: dict[str, Any] = {
 }
 
 
-def _need_browser() -> None:
-    if not CHROMIUM.exists():
-        if os.environ.get("CI") == "true":
-            pytest.fail("/usr/bin/chromium is missing (CI=true: the browser test must run)")
-        pytest.skip("/usr/bin/chromium is not installed")
-
-
-@pytest.fixture(scope="module")
-def server_url() -> Iterator[str]:
-    import uvicorn
-
-    from pedalpath.server import Settings, create_app
-
-    sock = socket.socket()
-    sock.bind(("127.0.0.1", 0))
-    sock.listen(64)
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(create_app(Settings(workers=2)), log_level="warning"))
-    t = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
-    t.start()
-    t0 = time.monotonic()
-    while not server.started:
-        assert time.monotonic() - t0 < 30, "uvicorn did not start"
-        time.sleep(0.05)
-    yield f"http://127.0.0.1:{port}/"
-    server.should_exit = True
-    t.join(10)
-    sock.close()
+_need_browser = need_browser
 
 
 def _page(p: Any, server_url: str, errors: list[str]) -> tuple[Any, Any]:
