@@ -181,7 +181,9 @@ def outcome_table(design: SynthDesign, out: SynthOutcome) -> str:
     lines.append(fmt_row.format(*head).rstrip())
     lines.append("-" * (sum(widths) + 2 * (len(widths) - 1)))
     lines += [fmt_row.format(*r).rstrip() for r in rows.rows]
-    return "\n".join(lines + _notes(design, out))
+    from pedalpath.jobs.synth_loads import loads_lines
+
+    return "\n".join(lines + _notes(design, out) + loads_lines(out))
 
 
 class _Rows:

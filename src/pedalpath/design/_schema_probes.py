@@ -62,7 +62,8 @@ def probe_documents(workdir: str | os.PathLike[str]) -> list[tuple[str, dict[str
         ``(name, document, base_dir)``: the shipped ``examples/*.toml`` (when run from a
         source tree), the templates of ``pedalpath new`` in every variant (as printed and
         with their commented tables switched on), one path per named shape, a ``points``
-        path, a ``csv`` path, a ``force_table``, an empty ``[safety]`` and a ``[faults.remedies]``.
+        path, a ``csv`` path, a ``force_table``, an empty ``[safety]``, a ``[faults.remedies]``
+        and a synthesis ``[loads]`` table with every key.
     """
     import inspect
     import itertools
@@ -93,7 +94,14 @@ def probe_documents(workdir: str | os.PathLike[str]) -> list[tuple[str, dict[str
         f"{a},-50,{-800.0 - 600.0 * math.cos(math.radians(a - 225.0))}"
         for a in range(0, 360, 30)) + "\n")
     pts = {"length_unit": "cm", "path": {"points": ell}}
-    probes = [*_shape_probes(), ("points path", pts),
+    loads = {"length_unit": "cm", "paths": [{"points": ell}], "loads": {
+        "cadence_rpm": 60.0, "speed_fluctuation": 0.05, "link_mass_per_length_kg_m": 2.0,
+        "links": {k: 1.0 for k in ("crank_mass", "coupler_mass", "rocker_mass",
+                                   "crank_inertia", "coupler_inertia", "rocker_inertia")},
+        "user": {"model": "force_shape", "power_w": 100.0, "body_mass": 104.0,
+                 "peak_vertical_bw": 1.6, "base_vertical_bw": 0.05, "fore_aft_bw": 0.19,
+                 "peak_angle_deg": 225.0, "concentration": 1.75}}}
+    probes = [*_shape_probes(), ("points path", pts), ("synth loads", loads),
               ("csv path", {"length_unit": "cm", "path": {"csv": "path.csv"}}),
               ("force table", {**pts, "user": {"force_table": "force.csv"}}),
               ("safety", {**pts, "safety": {}}),

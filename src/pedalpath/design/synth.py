@@ -46,6 +46,8 @@ the path-derived ones are left to the library
   enter: the user's leg and foot space, the frame (beyond the paper);
 * ``resample = 50`` per path (sec. 5.1), ``crank_direction = "either"`` (eq. (10)),
   ``select_by = "E_total"`` (sec. 4.2, used by ``adjustment = "auto"``).
+* ``[loads]``: none, no joint loads (beyond the paper; the table is read by
+  :func:`pedalpath.design.synth_loads.read_loads`).
 
 References
 ----------
@@ -64,6 +66,7 @@ from typing import Any
 import numpy as np
 
 from pedalpath.design.common import _REQUIRED, Table, load_toml
+from pedalpath.design.synth_loads import LoadsSpec, read_loads
 from pedalpath.design.synth_paths import DEFAULT_RESAMPLE, PathSpec, Refinable, read_paths
 from pedalpath.design.synth_stages import (
     ADJUSTMENTS,
@@ -137,6 +140,8 @@ class SynthDesign:
         Published values (empty unless the file has a ``[paper]`` table).
     keep_out : tuple of (str, tuple of (x, y))
         The ``[[keep_out]]`` polygons [m] (:func:`read_keep_out`); empty: none.
+    loads : LoadsSpec or None
+        The ``[loads]`` table (:mod:`pedalpath.design.synth_loads`); None: no joint loads.
     """
 
     source: str
@@ -153,6 +158,7 @@ class SynthDesign:
     stage3: Stage3Spec
     paper: tuple[PaperRecord, ...] = ()
     keep_out: tuple[tuple[str, tuple[tuple[float, float], ...]], ...] = ()
+    loads: LoadsSpec | None = None
 
     @property
     def single(self) -> bool:
@@ -224,6 +230,7 @@ def parse_synth_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
     s3 = top.get_table("stage3")
     paper = top.get_table("paper")
     keep_out = read_keep_out(top.get_tables("keep_out", required=False), scale, unit)
+    loads = read_loads(top.get_table("loads"))
     top.finish()
     stage1 = read_stage1(s1 or Table({}, "stage1"), scale, unit, paths)
     stage2 = read_stage2(s2 or Table({}, "stage2"), scale, unit, paths)
@@ -232,7 +239,8 @@ def parse_synth_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
     return SynthDesign(source=source, title=title, length_unit=unit, scale=scale,
                        adjustment=adjustment, paths=paths, resample=resample,
                        select_by=select_by, crank_direction=direction, stage1=stage1,
-                       stage2=stage2, stage3=stage3, paper=records, keep_out=keep_out)
+                       stage2=stage2, stage3=stage3, paper=records, keep_out=keep_out,
+                       loads=loads)
 
 
 def read_keep_out(tables: list[Table], scale: float, unit: str

@@ -52,6 +52,9 @@ def synth_figures(out: SynthOutcome, od: OutputDir, gif: bool = False) -> None:
                 stage, "coupler_curves")
     save_figure(pf.plot_adjustment_atlas(out.final[0], scale=s, unit=u), stage,
                 "fig3_adjustments")
+    from pedalpath.jobs.synth_loads import loads_figure
+
+    loads_figure(out, od)  # joint_loads, only with a [loads] table
     if gif:
         from pedalpath.views.animate_fourbar import animate_fourbar
 

@@ -88,6 +88,9 @@ class SynthOutcome:
         ``size_max`` [m] (None: no limit; ``size_max`` resolved from the paths when the file
         gives none), ``d_box`` ``(x_min, x_max, y_min, y_max)`` [m] or None, and ``active``:
         the names of those active at the final mechanism (Stage III's report).
+    loads : tuple of FourBarLoads or None
+        Joint loads of every final setting (:mod:`pedalpath.jobs.synth_loads`); None: the
+        design has no ``[loads]`` table.
     """
 
     adjustment: str
@@ -113,6 +116,7 @@ class SynthOutcome:
     bounds: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     design: SynthDesign | None = None
+    loads: tuple[Any, ...] | None = None
 
     @property
     def e_total(self) -> float:
@@ -154,7 +158,12 @@ def run_design(design: SynthDesign, progress: StageProgress | None = None) -> Sy
     except DesignError as exc:
         raise _in_file_unit(exc, design) from None
     resolved = settings.resolve([p.given for p in design.paths])
-    return _outcome(design, res, _bounds(resolved, str(res.stage3_message)))
+    out = _outcome(design, res, _bounds(resolved, str(res.stage3_message)))
+    if design.loads is None:
+        return out
+    from pedalpath.jobs.synth_loads import setting_loads
+
+    return dataclasses.replace(out, loads=setting_loads(design, out.final))
 
 
 _BOX_M = re.compile(r"x \[(\S+), (\S+)\], y \[(\S+), (\S+)\] m\b")

@@ -119,6 +119,10 @@ def outcome_json(design: SynthDesign, out: SynthOutcome) -> dict[str, Any]:
     doc["bounds"] = bounds_json(out.bounds, s)
     rec = design.paper_for(out.adjustment)
     doc["paper"] = _paper_json(rec) if rec is not None else None
+    if out.loads is not None:  # only with a [loads] table: the object is unchanged without
+        from pedalpath.jobs.synth_loads import loads_json
+
+        doc["loads"] = loads_json(design, out.loads)
     return doc
 
 
