@@ -23,7 +23,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from pedalpath import __version__
 from pedalpath.exceptions import DesignError, SimulationError
-from pedalpath.server import routes_design, routes_export, routes_jobs, routes_robot
+from pedalpath.server import routes_design, routes_export, routes_fourbar, routes_jobs, routes_robot
 from pedalpath.server.checkpool import QuickPool
 from pedalpath.server.pool import JobPool
 from pedalpath.server.settings import Settings
@@ -150,7 +150,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = s
     app.add_middleware(Guard, cap=s.max_body_bytes)
     _handlers(app)
-    for r in (routes_robot.router, routes_jobs.router, routes_design.router, routes_export.router):
+    for r in (routes_robot.router, routes_jobs.router, routes_design.router, routes_export.router,
+              routes_fourbar.router):
         app.include_router(r)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
 

@@ -1,10 +1,13 @@
 // The Four-bar panel: adjustable four-bar synthesis (Vilas & Ghosal) as a job; the errors
-// per stage and the mechanism animated through every path.
+// per stage, the synthesized four-bar drawn over the target paths (animated through every
+// path's setting), its table, and its files (DXF, SVG, CSV as `pedalpath synth --export`
+// writes them, and the design as TOML).
 
 import { cancelJob, getJson, postForText, runJob, saveBlob } from './api.js';
-import { circle, clear, COLORS, el, line, polyline } from './draw.js';
+import { drawFourbar, mechanismTable } from './fourbar_draw.js';
 
 const $ = (id) => document.getElementById(id);
+const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
 const f = (v, d = 2) => (v === null || v === undefined ? '–' : Number(v).toFixed(d));
 
 export function initFourbar({ currentPath, setResult }) {
@@ -12,6 +15,12 @@ export function initFourbar({ currentPath, setResult }) {
   let paths = [];
   let current = null;
   let anim = null;
+  let last = null;   // {design, result} of the last synthesis that finished
+  // Hooks for the tests and the benchmark: the last run's design, job and time stamps
+  // (performance.now(): click, job accepted, done event, result fetched, drawn).
+  const hook = { runs: 0, drawn: 0, times: {}, design: null, job: null };
+  window.pp = window.pp || {};
+  window.pp.fourbar = hook;
 
   function renderPaths() {
     const box = $('fb-paths');
@@ -27,9 +36,23 @@ export function initFourbar({ currentPath, setResult }) {
     });
   }
 
+  // The loaded design's adjustment and Stage I grid go into the form (a grid the list
+  // lacks is added to it).
+  function setForm(design) {
+    const adj = $('fb-adjust');
+    if (design.adjustment && [...adj.options].some((o) => o.value === design.adjustment)) adj.value = design.adjustment;
+    const c = design.stage1 && design.stage1.cells;
+    const n = Array.isArray(c) && c[0] === c[1] ? Number(c[0]) : null;
+    if (!Number.isInteger(n) || n < 1) return;
+    const sel = $('fb-cells');
+    if (![...sel.options].some((o) => Number(o.value) === n)) sel.add(new Option(`${n} x ${n} (file)`, String(n)));
+    sel.value = String(n);
+  }
+
   function setPaths(design) {
     base = structuredClone(design);
     paths = structuredClone(design.paths || []);
+    setForm(design);
     renderPaths();
   }
 
@@ -58,44 +81,49 @@ export function initFourbar({ currentPath, setResult }) {
     const u = r.length_unit;
     const rows = r.paths.map((p, i) => {
       const s2 = r.stage2.paths[i];
-      return `<tr><td>${p.name}</td><td>${f(s2.e_max)}</td><td>${f(s2.e_path)}</td><td>${f(p.e_max)}</td><td>${f(p.e_path)}</td><td>${f(p.transmission_angle_min_deg, 1)}</td></tr>`;
+      return `<tr><td>${esc(p.name)}</td><td>${f(s2.e_max)}</td><td>${f(s2.e_path)}</td><td>${f(p.e_max)}</td><td>${f(p.e_path)}</td><td>${f(p.transmission_angle_min_deg, 1)}</td></tr>`;
     }).join('');
-    box.innerHTML = `<p class="summary">adjustment ${r.adjustment}; E<sub>total</sub> ${f(r.e_total)} ${u}
+    box.innerHTML = `<p class="summary">adjustment ${esc(r.adjustment)}; E<sub>total</sub> ${f(r.e_total)} ${u}
       (Stage II ${f(r.stage2.e_total)} ${u}); Stage I candidates ${r.stage1.candidates} at ${r.stage1.pivots} pivots</p>
       <table><tr><th>path</th><th>Stage II e<sub>max</sub></th><th>Stage II e<sub>path</sub></th><th>final e<sub>max</sub></th><th>final e<sub>path</sub></th><th>min μ [deg]</th></tr>${rows}</table>
       <p class="muted">errors in ${u} (Vilas &amp; Ghosal eqs. (30)-(31))</p>`;
-    if (job.extras) animateMechanism(job.extras);
+    mechanismTable($('fb-mechanism'), r);
+    if (job.extras) draw(job.extras, r);
   }
 
-  function animateMechanism(x) {
-    const svg = $('fourbar');
-    const all = [...x.paths.flat(), ...x.mechanisms.flatMap((m) => [m.A, m.D, ...m.B, ...m.C, ...m.P])]
-      .filter((p) => p && p[0] !== null && p[1] !== null);
-    const xs = all.map((p) => p[0]); const ys = all.map((p) => p[1]);
-    const pad = 0.05 * (Math.max(...xs) - Math.min(...xs));
-    svg.setAttribute('viewBox', `${Math.min(...xs) - pad} ${-Math.max(...ys) - pad} ${Math.max(...xs) - Math.min(...xs) + 2 * pad} ${Math.max(...ys) - Math.min(...ys) + 2 * pad}`);
-    const size = Math.max(...xs) - Math.min(...xs);
+  // The drawing at once (setting 1, crank sample 0), then the links animated: one crank
+  // turn per setting, every setting in turn.
+  function draw(x, r) {
     if (anim) cancelAnimationFrame(anim);
+    const pose = drawFourbar($('fourbar'), x, r);
+    pose(0, 0);
+    hook.times.drawn = performance.now();
+    hook.drawn += 1;
+    $('fourbar').dataset.drawn = String(hook.drawn);
+    const n = x.mechanisms[0].B.length;
+    const t0 = performance.now();
     const step = (t) => {
-      clear(svg);
-      const n = x.mechanisms[0].B.length;
-      const j = Math.floor(t / (45 * n)) % x.mechanisms.length;  // one crank turn per path
-      const k = Math.floor(t / 45) % n;
-      x.paths.forEach((p, i) => polyline(p, { class: 'target', stroke: COLORS[i % 6] }, svg, true));
-      const m = x.mechanisms[j];
-      polyline(m.P, { class: 'coupler', stroke: COLORS[j % 6] }, svg, true);
-      const [B, C, P] = [m.B[k], m.C[k], m.P[k]];
-      if (B[0] !== null && C[0] !== null) {
-        line(m.A, B, { class: 'link' }, svg); line(B, C, { class: 'link' }, svg);
-        line(C, m.D, { class: 'link' }, svg);
-        polyline([B, C, P], { class: 'coupler-body' }, svg, true);
-        for (const q of [m.A, m.D, B, C]) circle(q, size / 120, { class: 'joint' }, svg);
-        circle(P, size / 90, { class: 'pedal' }, svg);
-      }
-      el('text', { x: Math.min(...xs), y: -Math.max(...ys), 'font-size': size / 30 }, svg).textContent = `path ${j + 1}`;
+      const i = Math.max(0, Math.floor((t - t0) / 45));  // a frame's t may precede t0
+      pose(Math.floor(i / n) % x.mechanisms.length, i % n);
       anim = requestAnimationFrame(step);
     };
     anim = requestAnimationFrame(step);
+  }
+
+  function setDownloads(on) {
+    for (const b of document.querySelectorAll('#fb-downloads button')) b.disabled = !on;
+  }
+
+  async function download(format) {
+    if (!last) return;
+    try {
+      const r = await postForText('/api/fourbar/export', { design: last.design, mechanism: last.result.mechanism, format });
+      const name = (/filename="([^"]+)"/.exec(r.headers.get('Content-Disposition') || '') || [])[1] || `fourbar.${format}`;
+      saveBlob(await r.blob(), name);
+    } catch (e) {
+      $('synth-result').className = 'result failed';
+      $('synth-result').textContent = `download refused — ${e.message}`;
+    }
   }
 
   $('fb-add-current').addEventListener('click', () => {
@@ -105,13 +133,29 @@ export function initFourbar({ currentPath, setResult }) {
   });
   $('fb-reset').addEventListener('click', async () => setPaths((await getJson('/api/examples/vilas_example1')).design));
   $('run-synth').addEventListener('click', async () => {
+    hook.times = { click: performance.now() };
+    hook.runs += 1;
+    last = null;
+    setDownloads(false);
+    if (anim) cancelAnimationFrame(anim);
+    anim = null;
+    $('fourbar').textContent = '';
+    $('fb-mechanism').textContent = '';
     $('run-synth').disabled = true; $('cancel-synth').disabled = false;
     $('synth-progress').value = 0;
     $('synth-result').textContent = 'queued…';
+    const design = synthDesign();
+    hook.design = design;
     try {
-      const job = await runJob('synth', synthDesign(),
-        (p, stage, st) => { $('synth-progress').value = p; $('synth-result').textContent = `${st} ${stage} ${(100 * p).toFixed(0)} %`; },
-        (id) => { current = id; });
+      const job = await runJob('synth', design,
+        (p, stage, st) => {
+          if (st === 'done' && !hook.times.done) hook.times.done = performance.now();
+          $('synth-progress').value = p; $('synth-result').textContent = `${st} ${stage} ${(100 * p).toFixed(0)} %`;
+        },
+        (id) => { current = id; hook.times.accepted = performance.now(); });
+      hook.times.fetched = performance.now();
+      hook.job = job;
+      if (job.state === 'done') { last = { design, result: job.result }; setDownloads(true); }
       render(job);
       if (job.result) setResult(job.result);
     } catch (e) {
@@ -128,6 +172,10 @@ export function initFourbar({ currentPath, setResult }) {
       saveBlob(await r.blob(), 'fourbar.toml');
     } catch (e) { $('synth-result').textContent = `invalid — ${e.message}`; }
   });
+  for (const [id, format] of [['download-fourbar-dxf', 'dxf'], ['download-fourbar-svg', 'svg'],
+    ['download-fourbar-csv', 'curves_csv'], ['download-fourbar-points-csv', 'points_csv'],
+    ['download-fourbar-toml', 'toml']]) $(id).addEventListener('click', () => download(format));
+  setDownloads(false);
   getJson('/api/examples/vilas_example1').then((ex) => setPaths(ex.design)).catch(() => {});
   return { setPaths };
 }
