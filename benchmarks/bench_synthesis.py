@@ -37,8 +37,8 @@ Prints, all measured in this run on this machine:
    takes seeds K .. K + N - 1; ``--round-trips-only`` skips sections 1-5.
 
 Run: ``python benchmarks/bench_synthesis.py`` (sections 1-5 about 50 s on an idle core, 90 s on
-a busy one; ``--baseline-pivots 6`` saves about 25 s; the 200 round trips 5-8 s a draw on a
-busy core, ``--draws 0`` skips them).
+a busy one; ``--baseline-pivots 6`` saves about 25 s; the 200 round trips 1-18 s a draw, 3.7 s
+on average, on a busy core, ``--draws 0`` skips them).
 """
 
 from __future__ import annotations

@@ -116,6 +116,35 @@ def test_stage1_keeps_the_best_distinct_pivots_above_a_derived_s_max() -> None:
     assert all(c.S <= st.s_max for c in strict.candidates)
 
 
+def test_pivots_next_to_the_paths_are_judged_on_the_dense_paths() -> None:
+    """Seed 30 (crank length, two paths, A next to the paths, l2 < l5): on the 60 given
+    points the farthest and nearest samples err enough to lift S at the true pivot to 5.3
+    S_max, and Stage I kept no pivot within 0.2 path sizes; on the paths refined 4 times by
+    the periodic spline S there is below S_max (an ``"l2<l5"`` pivot within
+    ``STAGE1_DENSE_NEAR`` path sizes of some path is judged on them, as those inside are)."""
+    d, pts, case = _true_dyad(30)
+    assert case == s1.CASE_LT
+    L = float(np.ptp(pts.reshape(-1, 2), axis=0).max())
+    assert s1.distance_extremes(pts, d.mechanism.A[None])[1].min() < syn.STAGE1_DENSE_NEAR * L
+    st = SynthesisSettings().resolve(list(d.points))
+    dense = np.stack([syn.resample_closed(p, syn.STAGE1_DENSE * p.shape[0]) for p in pts])
+    A = d.mechanism.A[None]
+    S_given = float(s1.stage1_cost(*s1.distance_extremes(pts, A), s1.KIND_CRANK, case)[0])
+    S_dense = float(s1.stage1_cost(*s1.distance_extremes(dense, A), s1.KIND_CRANK, case)[0])
+    assert S_given > 5 * st.s_max and S_dense < 1e-3 * st.s_max
+
+
+def test_two_paths_sharing_one_length_keep_their_valley() -> None:
+    """Seed 121 (l5 adjustable, two paths): eq. (13) leaves one condition on the two
+    coordinates of A, so S ~ 0 along a curve across the box (about 150 distinct pivots); with
+    48 dyads kept the nearest pivot is 0.28 path sizes from the true one, with the valley kept
+    (``stage1_valley_keep``) 0.07, from where Stages II and III recover the mechanism."""
+    d, pts, _ = _true_dyad(121)
+    st = SynthesisSettings().resolve(list(d.points))
+    r1 = syn._run_stage1(pts, s1.KIND_L5, st, None, syn.MIN_POLISH_DERIVED, True)
+    piv = np.unique(np.array([c.A for c in r1.candidates]), axis=0)
+    assert len(piv) > st.stage1_keep
+    assert np.hypot(*(piv - d.mechanism.A).T).min() < 0.1 * d.size
 
 
 #: Draws the defaults missed before Stage I kept the valley (seed: what lost it then).
@@ -140,10 +169,60 @@ def test_former_misses_are_recovered_with_the_defaults(seed: int) -> None:
     assert r.errors["stage3"].e_max_exact.max() < 1e-3 * d.size, FORMER_MISSES[seed]
 
 
+#: Draws the valley search missed (the 200-draw benchmark before the spline-refined paths in
+#: the scan inside the paths and for pivots next to them, the kept valley of two paths, the
+#: per-pivot Stage II cells chosen by fit as well and the majority-mode Stage III start;
+#: seed: the stage that lost it then).
+VALLEY_MISSES = {
+    16: "Stage II: a kept pivot 0.003 path sizes off, the chosen cell at a pivot 0.55 away",
+    20: "Stage III: pivot 0.0003 off, but one path's C on the other side of DB (mixed modes)",
+    30: "Stage I: two paths, A next to them: S at the true pivot 5.3 S_max on the samples",
+    60: "Stage I: two paths, flat, A inside: the 48 kept pivots 0.37 path sizes away",
+    91: "Stage II: a kept pivot 0.014 off, the chosen cell at a pivot 4.9 away",
+    121: "Stage I: two paths, one shared length: the 48 kept pivots 0.27 path sizes away",
+    126: "Stage I: two paths, A inside: the 48 kept pivots 0.10 path sizes away",
+    127: "Stage I: three paths, flat, A inside: the kept pivots 0.11 path sizes away",
+    131: "Stage III: pivot 0.0008 off, E_max 0.0019: the true cell not among 2 per pivot",
+    152: "Stage II: a kept pivot 0.0002 off, the chosen cell at a pivot 3 path sizes away",
+    157: "Stage I: two paths, one shared length: the kept pivots 0.13 path sizes away",
+    161: "Stage III: pivot 0.0007 off, E_max 0.0024: the true cell not among 2 per pivot",
+    172: "Stage I: A inside: S at the true pivot 95 S_max, the kept pivots 1.5 away",
+    185: "Stage I: two paths, A next to them: the 12 kept pivots 0.22 path sizes away",
+    188: "Stage I: A next to the paths: S at the true pivot 3.4 S_max, kept 0.27 away",
+    192: "Stage I: four paths: the kept pivots 0.09 path sizes away",
+    195: "Stage I: two paths, flat, A next to them: S at the true pivot 2 S_max",
+}
+
+
+#: Draws of the 200 the defaults still miss (seed: the stage that loses it and why); the
+#: benchmark prints them, the share test counts them.
+STILL_MISSED = {
+    16: "Stage II: a kept pivot 0.003 path sizes off whose (l3, beta) cells of the per-path "
+        "l3 never reach the true basin; the chosen cell at a pivot 0.55 away, E_max 0.012",
+    25: "Stage I: three paths, flat, A inside: the valley of S ~ 0 cut to 48 dyads, the kept "
+        "pivots 0.066 path sizes away, E_max 0.015",
+    91: "Stage I: four paths, A inside: the kept pivots (S ~ 1e-16) 0.23 path sizes away "
+        "while S there is 9e-11, E_max 0.033",
+    152: "Stage III: from a pivot 0.0002 off (Stage II E_max 0.009) to 0.006 against the "
+         "machine-size bound (every link <= 4 path diagonals)",
+    192: "Stage I: four paths, A 1.2 path sizes away: the kept pivots 0.086 away, Stage II "
+         "and III at E_max 0.003 there",
+}
+
+
+@pytest.mark.parametrize("seed", sorted(set(VALLEY_MISSES) - set(STILL_MISSED)))
+@pytest.mark.slow  # a long round trip: make test-all runs it, make test does not
+def test_valley_misses_are_recovered_with_the_defaults(seed: int) -> None:
+    d = round_trip_draw(seed)
+    r = synthesize(list(d.points), d.adjustment)
+    assert r.errors["stage3"].e_max_exact.max() < 1e-3 * d.size, VALLEY_MISSES[seed]
+
+
 @pytest.mark.slow  # a long round trip: make test-all runs it, make test does not
 def test_round_trip_share_on_the_first_48_draws() -> None:
     """The benchmark's measure on its first 48 draws (the full 200 run in
-    benchmarks/bench_synthesis.py): at least 44 recovered."""
+    benchmarks/bench_synthesis.py): at least 46 recovered (all but seeds 16 and 25 of
+    :data:`STILL_MISSED`)."""
     ok = 0
     for seed in range(48):
         d = round_trip_draw(seed)
@@ -152,4 +231,4 @@ def test_round_trip_share_on_the_first_48_draws() -> None:
         except Exception:  # noqa: BLE001 - a miss, counted
             continue
         ok += bool(r.errors["stage3"].e_max_exact.max() < 1e-3 * d.size)
-    assert ok >= 44
+    assert ok >= 46

@@ -140,6 +140,12 @@ class SynthesisSettings:
     stage1_keep : int
         Most Stage I pivots passed to Stage II (the best half by S, the rest spread over the
         others); matters for m = 1, where S = 0 at every pivot.
+    stage1_valley_keep : int
+        Where ``s_max`` is left to the library and two paths share one driving-side length
+        (crank or l5 adjustable, eqs. (8), (13)), the most Stage I pivots passed to Stage II
+        (in place of ``stage1_keep``): the paths then leave one condition on the two
+        coordinates of A, S ~ 0 along a curve across the box and only Stage II's fit tells
+        its pivots apart, so the valley is kept at the spacing ``stage1_distinct``.
     stage1_best : int
         Where ``s_max`` is left to the library (None), the ``stage1_best`` best distinct
         pivots pass to Stage II whatever their S (Stage I keeps the valley of S, not only
@@ -207,11 +213,12 @@ class SynthesisSettings:
     stage1_subgrid: int = 4
     stage1_polish_factor: float = 3.0
     stage1_keep: int = 48
+    stage1_valley_keep: int = 400
     stage1_best: int = 12
     stage1_distinct: float = 0.05
     stage1_starts_per_cell: int = 3
     stage2_pivots: int = 8
-    stage2_cells_per_pivot: int = 2
+    stage2_cells_per_pivot: int = 6
     stage2_subgrid: tuple[int, int] = (2, 6)
     stage2_polish: int = 6
     stage3_starts: int = 3
@@ -249,6 +256,7 @@ class SynthesisSettings:
             if not 0 < lo < hi:
                 raise DesignError(f"l3_range: {self.l3_range!r}; expected 0 < l3_min < l3_max")
         for name in ("l3_cells", "beta_cells", "stage1_subgrid", "stage2_polish", "stage1_keep",
+                     "stage1_valley_keep",
                      "stage3_starts", "stage1_starts_per_cell"):
             v = getattr(self, name)
             if not isinstance(v, int | np.integer) or v < 1:

@@ -198,6 +198,7 @@ def run_stage1(
     distinct: float = 0.0,
     starts_per_cell: int = 1,
     dense: FloatArray | None = None,
+    dense_near: float = 0.0,
     compass: bool = False,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> Stage1Result:
@@ -245,9 +246,15 @@ def run_stage1(
         one basin of S; each start's optimum is a candidate of that cell).
     dense : ndarray, shape (m, M, 2), optional
         The same paths sampled more densely, on which the ``"l2>l5"`` pivots (inside the
-        paths) are polished and their S and dyad lengths evaluated: there l_min = l2 - l5 is
-        small and the nearest of the given samples errs most from the nearest point of the
-        path (eq. (1)).  The scan, the ``"l2<l5"`` pivots and eq. (10) use ``points``.
+        paths) and the ``"l2<l5"`` ones nearer than ``dense_near`` to some path are polished
+        and their S and dyad lengths evaluated: the nearest of the given samples errs from
+        the nearest point of the path (eq. (1)) by about the squared sample spacing over 8
+        l_min, which lifts S at the true pivot above its neighbours where l_min is small.
+        Farther out the sampling error is smaller than where the interpolating spline
+        strays from the path (at its sharp turns), so the given points judge.  The scan and
+        eq. (10) use ``points``.
+    dense_near : float
+        The l_min below which an ``"l2<l5"`` pivot is judged on ``dense`` [m].
     compass : bool
         Continue every polish by a compass search
         (:func:`pedalpath.fourbar.stage1_polish.pattern_search`), which passes the kinks of
@@ -261,7 +268,7 @@ def run_stage1(
     """
     nx, ny = cells
     grid = _Grid(box, cells, subgrid)
-    best_S, best_sub = _scan(points, kind, cases, grid)
+    best_S, best_sub = _scan(points, kind, cases, grid, dense)
     dropped = dict.fromkeys(STAGE1_CONSTRAINTS, 0)
     polish = best_S < polish_factor * s_max
     if min_polish > 0:  # coarse grids: the basin of a good pivot may hide between samples
@@ -272,7 +279,8 @@ def run_stage1(
     todo = np.column_stack([np.repeat(cells_todo, r, axis=0),
                             np.tile(np.arange(r), len(cells_todo))])  # (ix, iy, j-th best)
     gt = points if dense is None else dense
-    Xp, sides, results = _polish_cells(points, kind, cases, grid, todo, best_sub, gt, compass)
+    Xp, sides, results, on_gt = _polish_cells(points, kind, cases, grid, todo, best_sub, gt,
+                                              compass, dense_near)
     found: list[tuple[DyadCandidate, bool]] = []
 
     def lo_t(t: int) -> FloatArray:
@@ -293,7 +301,8 @@ def run_stage1(
             break
         cell = (int(todo[t][0]), int(todo[t][1]))
         got = _check_cell(points, kind, cases, senses, np.inf if best else s_max, l5_max,
-                          l2_max, sides[t], Xp[t], results[t], cell, gt)
+                          l2_max, sides[t], Xp[t], results[t], cell,
+                          gt if on_gt[t] else points)
         if isinstance(got, str):
             dropped[got] += 1
         else:
@@ -337,10 +346,13 @@ class _Grid:
 
 
 def _scan(
-    points: FloatArray, kind: str, cases: tuple[str, ...], grid: _Grid
+    points: FloatArray, kind: str, cases: tuple[str, ...], grid: _Grid,
+    inside: FloatArray | None = None,
 ) -> tuple[FloatArray, NDArray[np.int_]]:
     """Least sub-grid S per cell (over the dyad cases) and the cell's sub-grid indices,
-    least S first."""
+    least S first; the ``"l2>l5"`` S on ``inside`` where given (the dense paths: inside the
+    paths l_min is small, and S on the given samples can hide the true pivot's cell from the
+    polish)."""
     nx, ny = grid.cells
     k = grid.k
     gx, gy = grid.axes()
@@ -350,17 +362,24 @@ def _scan(
     chunk = max(1, 2_000_000 // max(1, points.shape[0] * points.shape[1]))
     for s0 in range(0, pts.shape[0], chunk):
         lmax, lmin = distance_extremes(points, pts[s0 : s0 + chunk])
+        if inside is not None and CASE_GT in cases:
+            lmax_i, lmin_i = distance_extremes(inside, pts[s0 : s0 + chunk])
         for c, case in enumerate(cases):
-            S[c, s0 : s0 + chunk] = stage1_cost(lmax, lmin, kind, case)
+            if inside is not None and case == CASE_GT:
+                S[c, s0 : s0 + chunk] = stage1_cost(lmax_i, lmin_i, kind, case)
+            else:
+                S[c, s0 : s0 + chunk] = stage1_cost(lmax, lmin, kind, case)
     Sc = S.min(axis=0).reshape(nx, k, ny, k).transpose(0, 2, 1, 3).reshape(nx, ny, k * k)
     return Sc.min(axis=2), np.argsort(Sc, axis=2, kind="stable")
 
 
 def _polish_cells(
     points: FloatArray, kind: str, cases: tuple[str, ...], grid: _Grid, todo: NDArray[np.int_],
-    best_sub: NDArray[np.int_], gt: FloatArray, compass: bool,
-) -> tuple[FloatArray, list[str | None], list[OptimizeResult | None]]:
-    """Polished pivot, dyad case and one OptimizeResult per cell of ``todo``."""
+    best_sub: NDArray[np.int_], gt: FloatArray, compass: bool, near: float,
+) -> tuple[FloatArray, list[str | None], list[OptimizeResult | None], NDArray[np.bool_]]:
+    """Polished pivot, dyad case, one OptimizeResult per cell of ``todo`` and whether it was
+    polished on ``gt`` (the ``"l2>l5"`` starts and the ``"l2<l5"`` ones nearer than ``near``
+    to some path) rather than on ``points``."""
     k = grid.k
     gx, gy = grid.axes()
     sub = best_sub[todo[:, 0], todo[:, 1], todo[:, 2]]
@@ -368,12 +387,16 @@ def _polish_cells(
     LO = np.column_stack([grid.box[0] + todo[:, 0] * grid.hx, grid.box[2] + todo[:, 1] * grid.hy])
     HI = LO + [grid.hx, grid.hy]
     sides = [dyad_case(points, x0) for x0 in X0]
+    on_gt = np.array([sd == CASE_GT for sd in sides], dtype=bool)
+    if X0.shape[0]:
+        on_gt |= distance_extremes(points, X0)[1].min(axis=1) < near
     Xp = X0.copy()
     results: list[OptimizeResult | None] = [None] * len(todo)
-    for case in cases:
-        sel = np.flatnonzero([sd == case for sd in sides])
+    for case, dense in ((c, d) for c in cases for d in (False, True)):
+        sel = np.flatnonzero([sd == case and g == dense for sd, g in zip(sides, on_gt,
+                                                                          strict=True)])
         if sel.size:
-            sp = gt if case == CASE_GT else points
+            sp = gt if dense else points
             xs, nits = polish_pivots(sp, kind, case, X0[sel], LO[sel], HI[sel])
             h0 = np.array([grid.hx, grid.hy]) / (2.0 * k)  # half the sub-grid spacing
             if compass:
@@ -382,7 +405,7 @@ def _polish_cells(
             for j, i in enumerate(sel):
                 results[i] = OptimizeResult(x=xs[j].copy(), nit=int(nits[j]),
                                             method="batched LM")
-    return Xp, sides, results
+    return Xp, sides, results, on_gt
 
 
 def _check_cell(
@@ -394,7 +417,7 @@ def _check_cell(
     if side is None or side not in cases:
         return C_SIDE
     assert res is not None
-    lmx, lmn = distance_extremes(gt if side == CASE_GT else points, a[None, :])
+    lmx, lmn = distance_extremes(gt, a[None, :])
     res.fun = s_val = float(stage1_cost(lmx, lmn, kind, side)[0])
     if not s_val <= s_max:
         return C_SMAX
@@ -422,14 +445,15 @@ def _select(found: list[tuple[DyadCandidate, bool]], s_max: float, best: int, to
     order = sorted(found, key=lambda ci: (ci[0].S > s_max, not ci[1], ci[0].S))
     unique = _unique([c for c, _ in order], tol, dropped)
     out, n_piv = [], 0
-    seen: list[FloatArray] = []
+    seen: set[tuple[float, float]] = set()  # a pivot's dyads (cases, senses, branches)
     for c in unique:
-        new = not any(np.array_equal(c.A, a) for a in seen)
+        key = (float(c.A[0]), float(c.A[1]))
+        new = key not in seen
         if c.S > s_max and new and n_piv >= best:
             dropped[C_SMAX] += 1
             continue
         if new:
-            seen.append(c.A)
+            seen.add(key)
             n_piv += 1
         out.append(c)
     out.sort(key=lambda c: c.S)

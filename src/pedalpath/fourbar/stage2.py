@@ -278,15 +278,25 @@ def run_stage2(
 
 def _per_pivot_rows(table: list[_Row], n_dyads: int, pivots: int, per: int,
                     beta_cells: int) -> set[int]:
-    """Rows of ``table`` polished for the first ``pivots`` dyads: each one's first ``per``
-    rows of distinct l3 cells (the table's order puts feasible, then better, first)."""
+    """Rows of ``table`` polished for ``pivots`` dyads of least S (the first ones) and for
+    the ``pivots`` dyads whose best scanned cell is best (the first to appear in the table):
+    each one's first ``per`` rows of distinct l3 cells (the table's order puts feasible, then
+    better, first).  Along a valley of S ~ 0 the least S says little, the fit says more."""
     if pivots <= 0 or per <= 0:
         return set()
+    chosen = set(range(min(pivots, n_dyads)))
+    by_fit: list[int] = []
+    for row in table:
+        if len(by_fit) >= pivots:
+            break
+        if row[2] not in by_fit:
+            by_fit.append(row[2])
+    chosen.update(by_fit)
     taken: dict[int, set[int]] = {}
     out: set[int] = set()
     for t, row in enumerate(table):
         k = row[2]
-        if k >= min(pivots, n_dyads):
+        if k not in chosen:
             continue
         cells = taken.setdefault(k, set())
         l3_cell = row[3] // beta_cells

@@ -400,19 +400,27 @@ def _run_stage1(
     return s1.run_stage1(
         pts, kind, box=st.box, cells=st.cells, s_max=float(st.s_max or 0.0), l5_max=st.l5_max,
         l2_max=st.l2_max, cases=st.dyad_cases, senses=senses, subgrid=st.stage1_subgrid,
-        polish_factor=st.stage1_polish_factor, keep=st.stage1_keep, progress=progress,
+        polish_factor=st.stage1_polish_factor,
+        keep=(max(st.stage1_keep, st.stage1_valley_keep)
+              if derived_s_max and pts.shape[0] == 2 and kind != s1.KIND_DRIVEN
+              else st.stage1_keep), progress=progress,
         min_polish=min_polish, best=st.stage1_best if derived_s_max else 0,
         distinct=st.stage1_distinct * L if derived_s_max else 0.0,
         starts_per_cell=st.stage1_starts_per_cell if derived_s_max else 1,
         dense=(np.stack([resample_closed(p, STAGE1_DENSE * p.shape[0]) for p in pts])
                if derived_s_max else None),
-        compass=derived_s_max,
+        dense_near=STAGE1_DENSE_NEAR * L, compass=derived_s_max,
     )
 
 
-#: Where S_max is derived, pivots inside the paths are polished on the paths refined by a
-#: periodic spline to this many times their points (:func:`pedalpath.fourbar.stage1.run_stage1`).
-STAGE1_DENSE = 4
+#: Where S_max is derived, the pivots inside the paths and those outside but nearer than
+#: STAGE1_DENSE_NEAR path sizes to some path are polished on the paths refined by a periodic
+#: spline to STAGE1_DENSE times their points (:func:`pedalpath.fourbar.stage1.run_stage1`):
+#: the sampling error of l_min, about h^2 / (8 l_min) for a sample spacing h, falls with
+#: l_min, the spline's own error at a sharp turn of the path does not (in the round-trip
+#: draws the spline judged the true pivot better up to l_min = 0.22 path sizes, worse from
+#: 0.41 on).
+STAGE1_DENSE, STAGE1_DENSE_NEAR = 4, 0.3
 
 
 def _run_stage2(
@@ -548,7 +556,8 @@ def _stage3(
 ) -> tuple[s3.RefineResult, int]:
     """Stage III from the selected Stage II result and further Stage II optima at other
     pivots (up to ``stage3_starts``): every start screened, the best refined to convergence;
-    a refined other start must beat the selected Stage II result."""
+    a refined other start must beat the selected Stage II result.  A selected start whose
+    paths differ in assembly mode is also refined in the paths' majority mode."""
     starts = [best]
     for sol in solutions:
         if len(starts) >= st.stage3_starts:
@@ -559,4 +568,14 @@ def _stage3(
                                sol.D, sol.mode) for sol in starts]
     rr = s3.refine(arrs[0], pts, adj.per_path, objective=objective, box=box,
                    bounds=st.bounds(), others=tuple(arrs[1:]))
+    if np.ptp(arrs[0].mode) > 0:
+        # Stage III keeps each path's assembly mode; where Stage II's fit put some path's C on
+        # the other side of DB, the selected start is refined in the paths' majority mode too
+        # (a few screening iterations cannot judge it: those paths start on the other curve)
+        one = dataclasses.replace(arrs[0], mode=np.full_like(
+            arrs[0].mode, 1.0 if arrs[0].mode.sum() > 0 else -1.0))
+        alt = s3.refine(one, pts, adj.per_path, objective=objective, box=box,
+                        bounds=st.bounds())
+        if alt.improved and alt.objective_end < rr.objective_end:
+            rr = alt
     return rr, len(starts)
