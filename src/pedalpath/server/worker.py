@@ -21,7 +21,8 @@ PRELOAD: tuple[str, ...] = (
     "numpy", "scipy", "pedalpath.jobs", "pedalpath.design.robot", "pedalpath.design.simulate",
     "pedalpath.design.synth", "pedalpath.robot.simulation.simulate",
     "pedalpath.robot.mechanism.workspace",
-    "pedalpath.fourbar.synthesis",
+    "pedalpath.fourbar.synthesis", "pedalpath.server.worker",
+    "pedalpath.server.forkserver_warm",  # last: it freezes what the others loaded
 )
 
 #: Points per curve sent to the page.
