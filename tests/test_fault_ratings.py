@@ -73,3 +73,37 @@ def test_the_safety_table_wins_over_the_drives_and_the_rest_is_derived(tmp_path:
     every = rating_sources(src, None)
     assert every["power_rating_4"] == "derived: 2.5 x the nominal run's peak power"
     assert rating_sources({}, "12")["torque_rating_3"].endswith("act on 1 and 2)")
+
+
+@pytest.mark.slow
+def test_the_papers_motors_fail_the_papers_run_and_the_remedy_written_back_passes(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """DeJong sec. 6.2 names 750 W on 3 and 470 W on 4; pedalpath's run of his section 6
+    machine peaks above 470 W on 4 (the fidelity table), so the stated ratings trip OVERLOAD
+    in every run, and the remedy is a bigger motor on 4, checked by writing it back."""
+    import json
+
+    from pedalpath.cli import main
+
+    f = EXAMPLES / "dejong_paper_motors.toml"
+    capsys.readouterr()
+    assert main(["robot", "faults", str(f), "--json"]) == 1
+    j = json.loads(capsys.readouterr().out)
+    assert j["rating_sources"]["power_rating_4"] == "[safety] power_rating_4_w"
+    assert j["limits"]["power_rating_4"] == 470.0
+    failing = [s for s in j["scenarios"] if not s["passed"]]
+    assert "nominal" in {s["name"] for s in failing}
+    for s in failing:
+        (rem,) = s["remedies"][:1]
+        assert rem["parameter"] == "safety.power_rating_4_w" and rem["passes"] is True
+        assert rem["breaks"] == []
+        # a motor above the tripped run's peak power: the rating is the binding limit
+        assert 470.0 < rem["fails_at"] < rem["to"] <= 1.05 * rem["fails_at"] + 1e-9
+    text = f.read_text(encoding="utf-8")
+    to = failing[0]["remedies"][0]["to"]
+    fixed = tmp_path / "bigger_motor.toml"
+    fixed.write_text(text.replace("power_rating_4_w = 470.0", f"power_rating_4_w = {to!r}"),
+                     encoding="utf-8")
+    assert main(["robot", "faults", str(fixed), "--json", "--no-remedies"]) == 0
+    j = json.loads(capsys.readouterr().out)
+    assert all(s["passed"] for s in j["scenarios"]) and len(j["scenarios"]) == 13

@@ -78,7 +78,8 @@ def _passes_alone(doc: dict, base: pathlib.Path, scenario: str, value: float) ->
 @pytest.mark.slow
 def test_each_remedy_written_back_makes_its_scenario_pass(tmp_path, capsys) -> None:
     f = _design_file(tmp_path, 'parameters = ["safety.hold_torque_3_nm"]\n'
-                               'bounds = { "safety.hold_torque_3_nm" = [50.0, 800.0] }\n')
+                               'bounds = { "safety.hold_torque_3_nm" = [50.0, 800.0] }\n'
+                               'search_each = true\n')
     design = load_design(f, "robot_faults")
     o = run_faults(design)
     j = to_json(o)
@@ -265,3 +266,41 @@ def test_a_rate_whose_loop_is_unstable_gets_the_gains_to_state(tmp_path, capsys)
     g = {x["rate_hz"]: x for x in j2["sampled_gains"]}
     assert g[250.0]["stiffness_nm_rad"] == pytest.approx(2.0e5 / 16)
     assert g[500.0]["damping_nms_rad"] == pytest.approx(400.0 / 2)
+
+
+TWO_LEGS = ROOT / "examples" / "dejong_two_legs.toml"
+
+
+def test_a_two_leg_scenario_runs_alone() -> None:
+    """``only=`` names a dependent two-leg scenario: that one runs, and no one-leg one (the
+    remedy search runs a failing scenario alone)."""
+    o = run_faults(load_design(TWO_LEGS, "robot_faults"), only="two_legs_nominal",
+                   remedies=False)
+    assert o.results == () and [r.scenario.name for r in o.two_leg_results] == [
+        "two_legs_nominal"]
+    assert o.two_leg_results[0].passed
+    with pytest.raises(DesignError, match="expected a fault scenario"):
+        run_faults(load_design(EXAMPLE, "robot_faults"), only="two_legs_nominal",
+                   remedies=False)
+
+
+@pytest.mark.slow
+def test_a_two_leg_remedy_written_back_makes_its_scenario_pass(tmp_path, capsys) -> None:
+    """The weak flywheel brake on the two-leg machine: the two-leg scenarios that stop the
+    shaft fail, each gets a remedy (or an earlier one's), and written back it passes."""
+    f = tmp_path / "weak_brake_two_legs.toml"
+    f.write_text(TWO_LEGS.read_text() + SAFETY + "\n[faults.remedies]\n"
+                 'parameters = ["safety.hold_torque_3_nm"]\n'
+                 'bounds = { "safety.hold_torque_3_nm" = [50.0, 800.0] }\n')
+    rc, j = _cli_json([str(f)], capsys)
+    assert rc == 1
+    two = [s for s in j["scenarios"] if s["name"].startswith("two_legs_") and not s["passed"]]
+    assert two, "the weak brake fails two-leg scenarios"
+    for s in two:
+        (rem,) = s["remedies"]
+        assert rem["parameter"] == "safety.hold_torque_3_nm" and rem["passes"] is True
+        assert rem["breaks"] == []
+        fixed = tmp_path / f"fixed_{s['name']}.toml"
+        fixed.write_text(_set_key(f.read_text(), "safety.hold_torque_3_nm", rem["to"]))
+        o = run_faults(load_design(fixed, "robot_faults"), only=s["name"], remedies=False)
+        assert o.two_leg_results[0].passed, s["name"]

@@ -267,3 +267,87 @@ def test_a_leg_whose_sampled_loop_is_unstable_is_refused_naming_the_leg_and_rate
     with pytest.raises(UnstableLoopError, match="on the left leg"):
         TF.prepare_two_leg_case(replace(left, controller=stiff.controller), right, SHAFT,
                                 bounds=BOUNDS, probe_duration=0.5, **opts)
+
+
+def _unpowered_checks(r):
+    return [c for c in r.checks if "after power cut or lock" in c.name]
+
+
+def test_each_legs_unpowered_bound_is_derived_from_its_own_loops(machine, prepared):
+    """Each leg's bound is derive_unpowered_bound of that leg alone (an independent call on
+    its model's device, reference and desired path, its own limits and its smallest theta4
+    inertia; DeJong Figs. 7-8), not the fixed 50 mm; the machine's shared bounds stay."""
+    from pedalpath.robot.dynamics.stability import effective_inertia
+    from pedalpath.robot.safety.faultcase import derive_unpowered_bound
+
+    case, _probe = prepared
+    derived = []
+    for i, m in enumerate(machine[:2]):
+        lc = case.legs[i]
+        m4 = float(np.min(effective_inertia(lc.device, m.reference,
+                                            m.controller.projection)[1]))
+        v, how = derive_unpowered_bound(m.device, m.reference, m.desired_path, lc.limits,
+                                        m4, BOUNDS.foot_length)
+        assert lc.bounds.unpowered_path_error == pytest.approx(v, rel=1e-12)
+        assert lc.bounds.sources()["unpowered_path_error"] == "derived: " + how
+        assert TFE.leg_bounds(case)[i] == (lc.bounds.unpowered_path_error,
+                                           "derived: " + how)
+        derived.append(v)
+    assert all(v != BOUNDS.unpowered_path_error for v in derived)
+    # the weak leg's lower torque rating slips its free phase less before the brake
+    assert case.legs[1].limits.torque_rating_4 < case.legs[0].limits.torque_rating_4
+    assert derived[1] <= derived[0]
+    assert case.bounds == BOUNDS
+
+
+def test_a_two_leg_scenarios_unpowered_check_uses_the_derived_bound(prepared, results):
+    """The post-cut check of each leg is judged against that leg's derived bound and names
+    it; the power loss on the weak leg passes within it, and the job's ``bound_sources``
+    say where each leg's bound came from."""
+    from types import SimpleNamespace
+
+    from pedalpath.jobs.robot_faults import FaultsOutcome, to_json
+
+    case, _probe = prepared
+    r = results["two_legs_actuator4_power_loss"]
+    checks = _unpowered_checks(r)
+    assert [c.name.split(":")[0] for c in checks] == ["left", "right"]  # both legs unpowered
+    for i, c in enumerate(checks):
+        b = case.legs[i].bounds
+        assert c.bound == b.unpowered_path_error
+        assert c.reason == b.sources()["unpowered_path_error"]
+        assert c.reason.startswith("derived: farthest point from the path of the "
+                                   "constant-phase loops")
+        assert c.passed and c.value <= c.bound
+    assert r.passed
+    d = r.to_json()
+    assert [c["bound"] for c in d["checks"] if "after power cut" in c["name"]] == [
+        c.bound for c in checks]
+    src = TFE.two_leg_bound_sources(tuple(results.values()))
+    assert src == {f"two_legs.{s}.unpowered_path_error": c.reason
+                   for s, c in zip(TFC.SIDES, checks, strict=True)}
+    assert TFE.two_leg_bound_sources(()) == {}
+    design = SimpleNamespace(simulation=SimpleNamespace(robot=SimpleNamespace(source="x")))
+    doc = to_json(FaultsOutcome(design, case.legs[0], (), 0.0, (r,)))
+    assert {k: v for k, v in doc["bound_sources"].items() if k.startswith("two_legs.")} == src
+    assert set(doc["bound_sources"]) == set(FaultBounds.KEYS) | set(src)
+
+
+def test_a_stated_unpowered_bound_wins_on_both_legs(machine):
+    """``[safety] unpowered_path_error_bound_mm`` stated: both legs are judged against it
+    and the check's reason and the bound sources name the key."""
+    left, right, opts = machine
+    stated = replace(BOUNDS, unpowered_path_error=0.040,
+                     stated=frozenset({"unpowered_path_error"}))
+    case, _probe = TF.prepare_two_leg_case(left, right, SHAFT, bounds=stated,
+                                           probe_duration=0.5, **opts)
+    key = "stated in [safety] as unpowered_path_error_bound_mm"
+    assert TFE.leg_bounds(case) == ((0.040, key), (0.040, key))
+    sc = TFC.TwoLegScenario("cut", "right actuator 4 loses power", 0.4, 1,
+                            power_loss=(0.1, 1), expect_trip=(Layer.POWER_LOSS,))
+    r = TFE.evaluate_two_legs(case, sc, TF.simulate_two_legs_faulted(case, sc))
+    checks = _unpowered_checks(r)
+    assert len(checks) == 2
+    assert all(c.bound == 0.040 and c.reason == key for c in checks)
+    assert TFE.two_leg_bound_sources((r,)) == {
+        "two_legs.left.unpowered_path_error": key, "two_legs.right.unpowered_path_error": key}

@@ -127,11 +127,18 @@ def _print_remedies(o: FaultsOutcome, out: TextIO) -> None:
     if not o.remedies:
         return
     out.write("remedies (one parameter each, best first):\n")
+    shared: dict[str, list[str]] = {}
     for name, found in o.remedies.items():
+        if found.shared_from is not None:
+            shared.setdefault(found.shared_from, []).append(name)
+            continue
         for rem in found.remedies:
             out.write(f"  {rem.text(name)}\n")
         if found.note:
             out.write(f"  {name}: {found.note}\n")
+    for prev, names in shared.items():
+        out.write(f"  {', '.join(names)}: pass with the remedy of {prev} (run through every "
+                  "scenario; not searched alone)\n")
 
 
 def _print_bound_sources(o: FaultsOutcome, w: Any) -> None:
@@ -144,7 +151,9 @@ def _print_bound_sources(o: FaultsOutcome, w: Any) -> None:
 def _failed(checks: Any, w: Any) -> None:
     for c in checks:
         if not c.passed:
-            w(f"    failed: {c.name}: {c.value:.4g} (bound {c.bound:.4g})"
+            measured = not (math.isnan(c.value) and math.isnan(c.bound))  # else a yes/no check
+            w(f"    failed: {c.name}"
+              + (f": {c.value:.4g} (bound {c.bound:.4g})" if measured else "")
               + (f": {c.reason}" if c.reason else "") + "\n")
 
 

@@ -98,13 +98,16 @@ LIMIT_KEYS: dict[str, tuple[str, float, str]] = {
     "overload_time_ms": ("overload_time", 1e-3, "ms"),
     "stale_time_ms": ("stale_time", 1e-3, "ms"),
 }
+#: The actuator ratings: a rating the file states is a part the designer chose, so a bigger
+#: one is a remedy the search tries by default.
+RATING_KEYS = ("torque_rating_4_nm", "power_rating_4_w", "torque_rating_3_nm", "power_rating_3_w")
 #: Keys that may be zero (everything else must be positive).
 _MAY_BE_ZERO = {"brake_delay_ms", "min_pedal_force_n", "left_time_s", "min_user_power_w"}
 
 #: Design keys a remedy may change -> (unit, how far the default bounds reach from the
 #: design's value ``v`` with ``f = max_factor``): ``"up"`` [v, f v] (inertias, brakes, the
-#: damper: more of them is a bigger part), ``"both"`` [v / f, f v] (gains, supervisor
-#: thresholds and ratings), ``"rate"`` [v, 4000 Hz] (a faster controller).
+#: damper, the actuator ratings: more of them is a bigger part), ``"both"`` [v / f, f v]
+#: (gains and supervisor thresholds), ``"rate"`` [v, 4000 Hz] (a faster controller).
 REMEDY_PARAMETERS: dict[str, tuple[str, str]] = {
     "device.differential.rotor_inertia": ("kg m^2", "up"),
     "device.differential.flywheel_inertia": ("kg m^2", "up"),
@@ -112,10 +115,11 @@ REMEDY_PARAMETERS: dict[str, tuple[str, str]] = {
     "controller.stiffness": ("N m/rad", "both"),
     "controller.damping": ("N m s/rad", "both"),
     **{f"safety.{k}": (u, "up" if k in ("damping_max_nms", "hold_torque_3_nm",
-                                        "hold_torque_4_nm") else "both")
+                                        "hold_torque_4_nm", *RATING_KEYS) else "both")
        for k, (_f, _s, u) in LIMIT_KEYS.items()},
 }
-#: The parameters searched when ``[faults.remedies]`` names none.
+#: The parameters searched when ``[faults.remedies]`` names none (with the ratings the
+#: file's ``[safety]`` states, :data:`RATING_KEYS`).
 DEFAULT_REMEDY_PARAMETERS: tuple[str, ...] = (
     "device.differential.rotor_inertia", "device.differential.flywheel_inertia",
     "controller.sample_rate_hz", "controller.stiffness", "controller.damping",
@@ -167,6 +171,9 @@ class RemedySettings:
         The design keys searched.
     bounds : dict of str to (float, float)
         Key -> (low, high) in the key's unit, replacing the default bounds.
+    search_each : bool
+        Search every failing scenario alone, also one that an earlier scenario's remedy
+        already fixes (default false: that one is given the earlier remedy).
     """
 
     enabled: bool = True
@@ -175,6 +182,7 @@ class RemedySettings:
     max_runs: int = 24
     parameters: tuple[str, ...] = DEFAULT_REMEDY_PARAMETERS
     bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+    search_each: bool = False
 
 
 @dataclass(frozen=True)
@@ -229,15 +237,25 @@ def parse_safety(t: Table | None) -> SafetySettings:
     return s
 
 
-def parse_faults(t: Table | None) -> RemedySettings:
-    """Read a ``[faults]`` table (its ``[faults.remedies]``; None: the defaults)."""
+def parse_faults(t: Table | None, stated_ratings: tuple[str, ...] = ()) -> RemedySettings:
+    """Read a ``[faults]`` table (its ``[faults.remedies]``; None: the defaults).
+
+    Parameters
+    ----------
+    t : Table or None
+        The ``[faults]`` table.
+    stated_ratings : tuple of str
+        The ``[safety]`` rating keys the file states (:data:`RATING_KEYS`): searched, after
+        the defaults, where the table names no parameters.
+    """
+    d = RemedySettings(parameters=DEFAULT_REMEDY_PARAMETERS
+                       + tuple(f"safety.{k}" for k in stated_ratings))
     if t is None:
-        return RemedySettings()
+        return d
     r = t.get_table("remedies")
     t.finish()
     if r is None:
-        return RemedySettings()
-    d = RemedySettings()
+        return d
     enabled = r.get_bool("enabled", d.enabled)
     factor = r.get_float("max_factor", d.max_factor, min=1.0, min_inclusive=False, max=100.0)
     tol = r.get_float("tolerance", d.tolerance, min=0.0, min_inclusive=False, max=0.5)
@@ -246,8 +264,9 @@ def parse_faults(t: Table | None) -> RemedySettings:
     params = d.parameters if names is None else _remedy_keys(r.key("parameters"), names)
     raw = r.get_raw("bounds", None)
     bounds = {} if raw is None else _remedy_bounds(r.key("bounds"), raw)
+    each = r.get_bool("search_each", d.search_each)
     r.finish()
-    return RemedySettings(enabled, factor, tol, runs, params, bounds)
+    return RemedySettings(enabled, factor, tol, runs, params, bounds, each)
 
 
 def _known(key: str, name: object) -> str:
@@ -298,8 +317,10 @@ def parse_fault_design(data: dict[str, Any], base_dir: str | os.PathLike[str] = 
     safety = rest.pop("safety", None)
     faults = rest.pop("faults", None)
     sim = parse_simulation_design(rest, base_dir=base_dir, source=source)
+    ratings = tuple(k for k in RATING_KEYS if isinstance(safety, dict) and k in safety)
     return FaultDesign(sim, parse_safety(None if safety is None else Table(safety, "safety")),
-                       sim.legs, parse_faults(None if faults is None else Table(faults, "faults")),
+                       sim.legs, parse_faults(None if faults is None else Table(faults, "faults"),
+                                          ratings),
                        document, os.fspath(base_dir))
 
 

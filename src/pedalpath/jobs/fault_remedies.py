@@ -27,7 +27,11 @@ of verdict between the design's value and the far bound (a scenario that passes 
 of values may be missed or bracketed at one edge of it).  The best remedy is then run
 through every scenario: ``breaks`` names the scenarios that passed and now fail (the next
 remedy is run too when the best breaks one; null: not run through them), ``also_fixes`` the
-other failing scenarios it fixes.
+other failing scenarios it fixes.  A failing scenario that an earlier scenario's remedy
+already fixes (in that run through every scenario, breaking none) is given that remedy and
+not searched again: one cause, a rating every run exceeds for example, often fails several
+scenarios, and a search per scenario would cost minutes to find the same change
+(``[faults.remedies] search_each = true`` searches each alone).
 """
 
 from __future__ import annotations
@@ -55,7 +59,7 @@ if TYPE_CHECKING:
 Runner = Callable[..., "FaultsOutcome"]
 
 __all__ = ["FULL_RUNS", "Remedy", "ScenarioRemedies", "current_value", "find_remedies",
-           "remedy_keys", "search_bounds", "with_remedies", "with_value"]
+           "remedy_keys", "scenario_passed", "search_bounds", "with_remedies", "with_value"]
 
 #: Runs through every scenario per failing scenario (the best remedy, and the next while
 #: the one before breaks another scenario).
@@ -119,12 +123,14 @@ class Remedy:
 @dataclass(frozen=True)
 class ScenarioRemedies:
     """The remedies of one failing scenario, best (least change) first, and why there are
-    none or the search was cut short (``note``); ``runs`` single-scenario runs."""
+    none or the search was cut short (``note``); ``runs`` single-scenario runs;
+    ``shared_from`` the earlier scenario whose remedy it was given unsearched."""
 
     scenario: str
     remedies: tuple[Remedy, ...]
     note: str | None
     runs: int
+    shared_from: str | None = None
 
 
 def _sig(v: float) -> float:
@@ -143,8 +149,8 @@ def _doc_value(doc: dict[str, Any], key: str) -> Any:
 
 def current_value(o: FaultsOutcome, key: str) -> float | None:
     """The design's value of ``key`` in the file's unit: the file's, else what the job used
-    (a derived supervisor limit, a default); None where there is none (a continuous
-    controller has no ``sample_rate_hz``).
+    (a derived supervisor limit, a default, the rate the scenarios sampled a continuous
+    controller at); None where there is none.
 
     Parameters
     ----------
@@ -163,9 +169,9 @@ def current_value(o: FaultsOutcome, key: str) -> float | None:
     if top == "device":
         return float(getattr(o.case.device.differential, name.rpartition(".")[2]))
     c = o.design.simulation.controller
-    x = {"sample_rate_hz": c.sample_rate, "stiffness": c.stiffness,
-         "damping": c.damping}[name]
-    return None if x is None else float(x)
+    if name == "sample_rate_hz":  # a continuous controller's faults run at the case's rate
+        return float(c.sample_rate if c.sample_rate is not None else o.case.gain_rate)
+    return float({"stiffness": c.stiffness, "damping": c.damping}[name])
 
 
 def search_bounds(key: str, value: float, settings: RemedySettings) -> tuple[float, float]:
@@ -255,7 +261,13 @@ def _passes(o: FaultsOutcome, scenario: str, key: str, value: float,
                        remedies=False)
     except (DesignError, PathRefused, SimulationError):
         return False
-    return bool(r.results[0].passed)
+    return scenario_passed(r, scenario)
+
+
+def scenario_passed(o: FaultsOutcome, scenario: str) -> bool:
+    """Whether the one-leg or two-leg ``scenario`` ran in ``o`` and passed."""
+    return any(r.scenario.name == scenario and r.passed
+               for r in o.results + o.two_leg_results)
 
 
 def _schedule_remedy(o: FaultsOutcome, scenario: str, run_faults: Runner,
@@ -285,7 +297,8 @@ def _schedule_remedy(o: FaultsOutcome, scenario: str, run_faults: Runner,
     from pedalpath.jobs.robot_simulate import PathRefused
 
     try:
-        ok = bool(run_faults(_load(o, doc), only=scenario, remedies=False).results[0].passed)
+        ok = scenario_passed(run_faults(_load(o, doc), only=scenario, remedies=False),
+                             scenario)
     except (DesignError, PathRefused, SimulationError):
         ok = False
     stated = (f"{{ rate_hz = {r:g}, stiffness = {entry['stiffness']:.4g}, damping = "
@@ -301,8 +314,8 @@ def find_remedies(o: FaultsOutcome, scenario: str, run_faults: Runner,
                   progress: Callable[[str], None] | None = None,
                   full_runs: dict[tuple[str, float], FaultsOutcome] | None = None
                   ) -> ScenarioRemedies:
-    """The remedies of the failing one-leg ``scenario`` of the outcome ``o`` (module
-    docstring).
+    """The remedies of the failing ``scenario`` (one-leg or two-leg) of the outcome ``o``
+    (module docstring).
 
     Parameters
     ----------
@@ -439,7 +452,8 @@ def _run_through(o: FaultsOutcome, scenario: str, found: list[Remedy],
 
 def with_remedies(o: FaultsOutcome, run_faults: Runner,
                   progress: Callable[[str], None] | None = None) -> FaultsOutcome:
-    """``o`` with the remedies of each failing one-leg scenario (:func:`find_remedies`).
+    """``o`` with the remedies of each failing scenario, one-leg and two-leg
+    (:func:`find_remedies`).
 
     Parameters
     ----------
@@ -458,9 +472,31 @@ def with_remedies(o: FaultsOutcome, run_faults: Runner,
     if o.design.document is None:
         return o
     cache: dict[tuple[str, float], FaultsOutcome] = {}
-    found = {r.scenario.name: find_remedies(o, r.scenario.name, run_faults, progress, cache)
-             for r in o.results if not r.passed}
+    found: dict[str, ScenarioRemedies] = {}
+    for r in o.results + o.two_leg_results:
+        if not r.passed:
+            name = r.scenario.name
+            shared = None if o.design.remedies.search_each else _shared(found, name)
+            found[name] = shared or find_remedies(o, name, run_faults, progress, cache)
     return replace(o, remedies=found)
+
+
+def _shared(found: dict[str, ScenarioRemedies], scenario: str) -> ScenarioRemedies | None:
+    """The remedy of an earlier failing scenario whose run through every scenario made
+    ``scenario`` pass and broke none: one cause (a rating every run exceeds, say) fails
+    several scenarios, and that remedy is verified for this one already."""
+    for prev, sr in found.items():
+        if sr.shared_from is not None:
+            continue
+        for rem in sr.remedies:
+            if rem.passes and rem.breaks == () and scenario in (rem.also_fixes or ()):
+                others = tuple(n for n in (prev, *(rem.also_fixes or ())) if n != scenario)
+                return ScenarioRemedies(
+                    scenario, (replace(rem, also_fixes=others),),
+                    f"the remedy found for {prev}, run through every scenario; not searched "
+                    f"for {scenario} alone (a smaller change may fix {scenario} by itself)",
+                    0, prev)
+    return None
 
 
 def remedy_keys(o: FaultsOutcome, scenario: str, passed: bool) -> dict[str, Any]:
@@ -479,8 +515,6 @@ def remedy_keys(o: FaultsOutcome, scenario: str, passed: bool) -> dict[str, Any]
         return {"remedies": [], "remedy_note": None}
     found = o.remedies.get(scenario)
     if found is None:
-        one_leg = any(r.scenario.name == scenario for r in o.results)
-        why = ("remedies not searched (`--no-remedies`, or `[faults.remedies] enabled = "
-               "false`)" if one_leg else "remedies are searched for the one-leg scenarios only")
-        return {"remedies": [], "remedy_note": why}
+        return {"remedies": [], "remedy_note": "remedies not searched (`--no-remedies`, or "
+                "`[faults.remedies] enabled = false`)"}
     return {"remedies": [r.to_json() for r in found.remedies], "remedy_note": found.note}

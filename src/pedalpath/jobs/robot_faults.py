@@ -74,6 +74,7 @@ class RefusedFaults:
 
     design: FaultDesign
     refused: RefusedSimulation
+    recommended_rate: float | None = None  # [Hz], an unstable design-rate loop's remedy
 
     @property
     def passed(self) -> bool:
@@ -94,6 +95,7 @@ class RefusedFaults:
         return {"file": self.design.simulation.robot.source, "passed": False, "ok": False,
                 "valid": valid, "problems": list(self.refused.problems),
                 "codes": list(self.refused.codes), "scenarios": [],
+                "recommended_rate_hz": self.recommended_rate,
                 "seconds": self.refused.seconds}
 
 
@@ -110,7 +112,8 @@ def refused(design: FaultDesign, exc: PathRefused, seconds: float = 0.0) -> Refu
         Wall time spent before the refusal [s].
     """
     return RefusedFaults(design, RefusedSimulation(design.simulation, (str(exc),),
-                                                   (exc.code,), seconds))
+                                                   (exc.code,), seconds),
+                         getattr(exc.__cause__, "recommended", None))
 
 
 def run_faults(design: FaultDesign, progress: Callable[[str], None] | None = None, *,
@@ -150,20 +153,24 @@ def run_faults(design: FaultDesign, progress: Callable[[str], None] | None = Non
                                    feedforward=sf.feedforward, theta3_start=float(jp.theta3[0]))
     except UnstableLoopError as exc:  # a verdict on the design: no run can start there
         raise PathRefused(str(exc), field=exc.field, code="unstable_loop") from exc
-    results = run_all(case, probe, duration=sf.duration, progress=progress, only=only)
-    if only is not None and not results:
-        raise DesignError(f"scenario: {only!r}; expected a one-leg fault scenario",
-                          field="scenario")
-    two: tuple[Any, ...] = ()
     legs = design.legs
-    if legs is not None and legs.mode == "dependent" and only is None:  # two-leg scenarios
+    dependent = legs is not None and legs.mode == "dependent"
+    two_only = dependent and only is not None and only.startswith("two_legs_")
+    results = () if two_only else run_all(case, probe, duration=sf.duration,
+                                          progress=progress, only=only)
+    if only is not None and not results and not two_only:
+        raise DesignError(f"scenario: {only!r}; expected a fault scenario", field="scenario")
+    two: tuple[Any, ...] = ()
+    if dependent and (only is None or two_only):  # two-leg scenarios
         from pedalpath.robot.twoleg.faults import run_two_leg_faults
         from pedalpath.robot.twoleg.faults_eval import design_legs
 
+        assert legs is not None
         left, right, shaft, opts = design_legs(sd, legs)
         try:
             two = run_two_leg_faults(left, right, shaft, duration=sf.duration,
-                                     progress=progress, rate=sf.rate, bounds=sf.bounds,
+                                     progress=progress, only=only if two_only else None,
+                                     rate=sf.rate, bounds=sf.bounds,
                                      feedforward=sf.feedforward, limit_overrides=over, **opts)
         except UnstableLoopError as exc:  # a leg's own loop: a verdict, as for one leg
             raise PathRefused(str(exc), field=exc.field, code="unstable_loop") from exc
@@ -241,7 +248,10 @@ def _sampled_gains(case: FaultCase) -> dict[str, Any]:
 
 
 def to_json(o: FaultsOutcome) -> dict[str, Any]:
-    """The ``--json`` object."""
+    """The ``--json`` object (``bound_sources`` of a dependent [legs] design also names where
+    each leg's two-leg bound came from)."""
+    from pedalpath.robot.twoleg.faults_eval import two_leg_bound_sources
+
     lim = o.case.limits
     b = o.case.bounds
     return {
@@ -255,7 +265,7 @@ def to_json(o: FaultsOutcome) -> dict[str, Any]:
                    b.unpowered_path_error, "standstill_time_s": b.standstill_time,
                    "balance": b.balance, "stale_travel_m": b.stale_travel,
                    "foot_length_m": b.foot_length},
-        "bound_sources": b.sources(),
+        "bound_sources": {**b.sources(), **two_leg_bound_sources(o.two_leg_results)},
         "layers": [{"priority": int(s.layer), "layer": s.layer.name, "trigger": s.trigger,
                     "threshold": s.threshold, "response": s.response.name,
                     "latching": s.latching} for s in LAYER_TABLE],

@@ -452,9 +452,17 @@ def user_note(o: SimulationOutcome) -> str:
 
 
 def _problems(o: SimulationOutcome, js: dict[str, Any]) -> list[str]:
-    """Why the verdict is negative: an unsteady run, a missed target (empty: ok)."""
+    """Why the verdict is negative: an unsteady run, a missed target, a supervisor that
+    stops the nominal user (empty: ok)."""
     out = []
     s = o.design.simulation
+    trips = (js.get("safety") or {}).get("trips") or []
+    if trips:  # the simulated user is the nominal one: a stop here is a machine that stops
+        first = trips[0]
+        leg = f" on the {first['leg']} leg" if first.get("leg") else ""
+        out.append(f"safety: the supervisor stops the nominal user: {first['layer']} at "
+                   f"{first['time_s']:.2f} s{leg} ({first['reason']}); expected no stop "
+                   "layer to trip (`pedalpath robot faults` searches a remedy)")
     if not js["steady"]:
         cad = o.result.cycle_cadence
         nc = max(1, min(s.analysis_cycles, cad.size))

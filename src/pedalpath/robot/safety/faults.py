@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pedalpath.exceptions import DesignError
+from pedalpath.exceptions import DesignError, SimulationError
 from pedalpath.robot.dynamics.control import PathController, Theta4Reference
 from pedalpath.robot.dynamics.stability import (
     RATE_QUANTUM,
@@ -535,8 +535,12 @@ def worst_power_loss_moment(case: FaultCase, probe: FaultRun, *, after: float = 
     rows = []
     for tc in times:
         tc = round(tc * case.gain_rate) / case.gain_rate  # on a control sample
-        run = simulate_faulted(case, Scenario("scan", "", tc + settle, power_loss_time=tc,
-                                              control_rate=case.gain_rate))
+        try:
+            run = simulate_faulted(case, Scenario("scan", "", tc + settle, power_loss_time=tc,
+                                                  control_rate=case.gain_rate))
+        except SimulationError:  # the drift takes the linkage out of its assembly: worst
+            rows.append((tc, math.inf))
+            continue
         rows.append((tc, float(np.max(run.path_error[run.t >= tc]))))
     table = np.asarray(rows)
     return float(table[np.argmax(table[:, 1]), 0]), table
@@ -600,11 +604,19 @@ def _run_checked(case: FaultCase, sc: Scenario, chk: LoopCheck,
     """One scenario with its sampled-loop check: run and evaluated where the loop is stable;
     where it is not, the check is its only criterion and the run holds its first control
     sample only (a linear loop that grows by the Floquet radius per turn would blow up)."""
+    nan = math.nan
     if chk.passed:
-        r = run_scenario(case, sc, rng)
+        try:
+            r = run_scenario(case, sc, rng)
+        except SimulationError as exc:  # the linkage left its assembly (or the run blew up)
+            stub = simulate_faulted(case, replace(sc, duration=1.0 / sc.control_rate),
+                                    rng=rng)
+            broke = Check("linkage stays assembled", nan, nan, False,
+                          f"{exc}: the scenario takes the machine where it cannot be built",
+                          upper=False)
+            return ScenarioResult(sc, stub, (broke, chk), False, nan, nan, nan, nan, nan, nan)
         return replace(r, checks=(*r.checks, chk), passed=r.passed)
     stub = simulate_faulted(case, replace(sc, duration=1.0 / sc.control_rate), rng=rng)
     chk = replace(chk, integrated=False,
                   reason=chk.reason + "; not integrated: the run would blow up")
-    nan = math.nan
     return ScenarioResult(sc, stub, (chk,), False, nan, nan, nan, nan, nan, nan)

@@ -333,6 +333,14 @@ def prepare_two_leg_case(left: LegModel, right: LegModel, shaft: Any, *,
     sum of the two legs' ``hold_torque_3`` (each sized for its double-force user).  The
     RK4 rate is :func:`pedalpath.robot.safety.faults.fault_rate` of the stiffer leg's brake.
 
+    Each leg's bound on the drift after a power cut or a phase lock is
+    :func:`pedalpath.robot.safety.faultcase.derive_unpowered_bound` of that leg alone (its
+    device, reference, desired path, limits and smallest theta4 inertia; DeJong sec. 5.3,
+    Figs. 7-8: with its phase held, each pedal can only follow its own unit's
+    constant-phase loops), in ``legs[i].bounds``, unless ``bounds`` states it
+    (``"unpowered_path_error"`` in ``bounds.stated``); ``case.bounds`` is ``bounds`` itself,
+    the machine's shared criteria (path error, standstill, balance).
+
     Parameters
     ----------
     left, right : LegModel
@@ -350,7 +358,7 @@ def prepare_two_leg_case(left: LegModel, right: LegModel, shaft: Any, *,
     rate : float
         RK4 rate asked for [Hz].
     bounds : FaultBounds, optional
-        Pass criteria; None: the defaults.
+        Pass criteria; None: the defaults (each leg's unpowered bound derived, above).
     feedforward : bool
         Whether the controllers' feedforward is on.
     limit_overrides : dict of str to float, optional
@@ -366,6 +374,11 @@ def prepare_two_leg_case(left: LegModel, right: LegModel, shaft: Any, *,
 
     lcs, rates = [], []
     big = SafetyLimits(**_BIG, direction=direction)  # type: ignore[arg-type]
+    base = bounds or FaultBounds()
+    # the probe's unlimited ratings would make the brake-delay slip of
+    # derive_unpowered_bound meaningless (T4 = 1e9 N m): nothing is derived until each leg
+    # has its own limits, below
+    probe_bounds = replace(base, stated=base.stated | {"unpowered_path_error", "stale_travel"})
     for side, m in zip(SIDES, (left, right), strict=True):
         if not np.any(m.user.coefficients):
             raise DesignError(f"legs.{side}.strength: this leg's user exerts no force; "
@@ -379,11 +392,11 @@ def prepare_two_leg_case(left: LegModel, right: LegModel, shaft: Any, *,
         r, note = fault_rate(dev, m.reference, rate)
         rates.append(r)
         lcs.append(FaultCase(dev, m.reference, user_variants(m.user), m.controller, big,
-                             bounds or FaultBounds(), m.desired_path, direction,
+                             probe_bounds, m.desired_path, direction,
                              initial_cadence, r, gravity, feedforward, 1000.0, theta3_start,
                              m4, note))
     case = TwoLegCase((lcs[0], lcs[1]), (left, right), shaft.flywheel_inertia, shaft.damping,
-                      max(rates), bounds=bounds or FaultBounds())
+                      max(rates), bounds=base)
     for side, lc in zip(SIDES, lcs, strict=True):  # each leg's sampled loop, as one leg's
         chk = loop_check(lc, case.control_rate)
         if not chk.passed:
@@ -404,7 +417,10 @@ def prepare_two_leg_case(left: LegModel, right: LegModel, shaft: Any, *,
         lims.append(default_limits(lc.device, view, lc.users, lc.reference, probes=(), **kw))
     hold3 = (limit_overrides or {}).get("hold_torque_3", lims[0].hold_torque_3
                                         + lims[1].hold_torque_3)
-    legs = (replace(lcs[0], limits=lims[0]), replace(lcs[1], limits=lims[1]))
+    # FaultCase derives what ``base`` does not state from that leg's own device, reference,
+    # desired path, limits and theta4 inertia: its own constant-phase loops
+    legs = (replace(lcs[0], limits=lims[0], bounds=base),
+            replace(lcs[1], limits=lims[1], bounds=base))
     return replace(case, legs=legs, hold_torque_3=hold3), probe
 
 
@@ -481,7 +497,7 @@ def two_leg_scenarios(case: TwoLegCase, probe: TwoLegRun, *, leg: int | None = N
 
 
 def run_two_leg_faults(left: LegModel, right: LegModel, shaft: Any, *,
-                       duration: float = 5.0, progress: Any = None,
+                       duration: float = 5.0, progress: Any = None, only: str | None = None,
                        **case_options: Any) -> tuple[TwoLegScenarioResult, ...]:
     """Prepare the case (:func:`prepare_two_leg_case`, ``case_options``) and run every
     scenario of :func:`two_leg_scenarios` (``progress(name)`` before each).
@@ -498,6 +514,8 @@ def run_two_leg_faults(left: LegModel, right: LegModel, shaft: Any, *,
         Length of each scenario [s].
     progress : callable, optional
         ``progress(name)`` before each scenario.
+    only : str, optional
+        Run only the scenario of this name (none for an unknown name).
     **case_options : Any
         Options of :func:`prepare_two_leg_case`.
 
@@ -509,6 +527,8 @@ def run_two_leg_faults(left: LegModel, right: LegModel, shaft: Any, *,
     case, probe = prepare_two_leg_case(left, right, shaft, **case_options)
     out = []
     for sc in two_leg_scenarios(case, probe, duration=duration):
+        if only not in (None, sc.name):
+            continue
         if progress is not None:
             progress(sc.name)
         out.append(evaluate_two_legs(case, sc, simulate_two_legs_faulted(case, sc)))

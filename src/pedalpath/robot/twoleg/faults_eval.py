@@ -38,6 +38,7 @@ class TwoLegScenarioResult:
     peak_power4: float
     time_to_standstill: float
     flywheel_energy: FloatArray
+    leg_bounds: tuple[tuple[float, str], ...] = ()  # each leg's unpowered bound [m], source
 
     def to_json(self) -> dict[str, Any]:
         """The scenario's object in ``robot faults --json`` ``scenarios`` (the keys of the
@@ -80,7 +81,9 @@ def evaluate_two_legs(case: TwoLegCase, sc: TwoLegScenario, run: TwoLegRun
                       ) -> TwoLegScenarioResult:
     """Check ``run`` against :class:`~pedalpath.robot.safety.faultcase.FaultBounds` (each with its
     reason; DeJong 2011 sec. 3.9, 6.2), each leg's actuator-4 ratings (eq. (6)) and the
-    scenario's expected trip.
+    scenario's expected trip.  A leg's drift after a power cut or a phase lock is judged
+    against that leg's own bound (:func:`leg_bounds`; sec. 5.3, Figs. 7-8), the reason
+    naming where it came from.
 
     Parameters
     ----------
@@ -110,10 +113,10 @@ def evaluate_two_legs(case: TwoLegCase, sc: TwoLegScenario, run: TwoLegRun
             Check(f"{side}: peak actuator-4 power [W]", p4, lim.power_rating_4,
                   p4 <= lim.power_rating_4 * (1 + 1e-6), "that leg's actuator rating"),
         ]
-        if not math.isnan(eu):
+        if not math.isnan(eu):  # against that leg's own loops (leg_bounds)
+            bu, src = leg_bounds(case)[i]
             checks.append(Check(f"{side}: max path error after power cut or lock [m]", eu,
-                                b.unpowered_path_error, eu <= b.unpowered_path_error,
-                                why["unpowered_path_error"]))
+                                bu, eu <= bu, src))
     checks.append(Check("energy-book residual [-]", run.balance_residual, b.balance,
                         run.balance_residual <= b.balance, why["balance"]))
     on_leg = {lay for i, lay, _t in run.trips if i == sc.leg}
@@ -138,7 +141,37 @@ def evaluate_two_legs(case: TwoLegCase, sc: TwoLegScenario, run: TwoLegRun
                                 max(mx) if mx else math.nan, max(mu) if mu else math.nan,
                                 float(np.max(run.pedal_speed)),
                                 float(np.max(np.abs(run.tau[:, [1, 3]]))),
-                                float(np.max(np.abs(run.power4))), tts, fe)
+                                float(np.max(np.abs(run.power4))), tts, fe,
+                                leg_bounds(case))
+
+
+def leg_bounds(case: TwoLegCase) -> tuple[tuple[float, str], tuple[float, str]]:
+    """Each leg's bound on the pedal's drift after a power cut or a phase lock [m], and its
+    source (:meth:`~pedalpath.robot.safety.faultcase.FaultBounds.sources`).
+
+    A leg's bound is its own, ``legs[i].bounds``: stated in ``[safety]``, or
+    :func:`~pedalpath.robot.safety.faultcase.derive_unpowered_bound` of that leg's device,
+    reference and desired path (the farthest point of its constant-phase loops; DeJong
+    sec. 5.3, Figs. 7-8).  Not the larger of the two: with its phase held, each pedal can
+    only move along its own unit's loops, so a drift past them is a fault of that leg (a
+    slipping brake, a phase that was not held) that the other leg's longer loops must not
+    hide.  Beyond the paper.
+    """
+    def one(i: int) -> tuple[float, str]:
+        b = case.legs[i].bounds
+        return b.unpowered_path_error, b.sources()["unpowered_path_error"]
+
+    return one(0), one(1)
+
+
+def two_leg_bound_sources(results: Any) -> dict[str, str]:
+    """``robot faults --json`` ``bound_sources`` entries of the two-leg scenarios
+    (:class:`TwoLegScenarioResult` s of one case): ``two_legs.<side>.unpowered_path_error``,
+    where each leg's bound came from (:func:`leg_bounds`); empty when none ran."""
+    if not results:
+        return {}
+    return {f"two_legs.{side}.unpowered_path_error": src
+            for side, (_v, src) in zip(SIDES, results[0].leg_bounds, strict=True)}
 
 
 def design_legs(sim_design: Any, legs: Any) -> tuple[LegModel, LegModel, Any, dict[str, Any]]:
