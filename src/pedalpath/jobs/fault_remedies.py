@@ -265,7 +265,15 @@ def _passes(o: FaultsOutcome, scenario: str, key: str, value: float,
 
 
 def scenario_passed(o: FaultsOutcome, scenario: str) -> bool:
-    """Whether the one-leg or two-leg ``scenario`` ran in ``o`` and passed."""
+    """Whether the one-leg or two-leg ``scenario`` ran in ``o`` and passed.
+
+    Parameters
+    ----------
+    o : FaultsOutcome
+        A fault job's outcome.
+    scenario : str
+        The scenario's name.
+    """
     return any(r.scenario.name == scenario and r.passed
                for r in o.results + o.two_leg_results)
 

@@ -156,6 +156,11 @@ def leg_bounds(case: TwoLegCase) -> tuple[tuple[float, str], tuple[float, str]]:
     only move along its own unit's loops, so a drift past them is a fault of that leg (a
     slipping brake, a phase that was not held) that the other leg's longer loops must not
     hide.  Beyond the paper.
+
+    Parameters
+    ----------
+    case : TwoLegCase
+        The two-leg fault case (each leg's :class:`~pedalpath.robot.safety.faultcase.FaultCase`).
     """
     def one(i: int) -> tuple[float, str]:
         b = case.legs[i].bounds
@@ -165,9 +170,15 @@ def leg_bounds(case: TwoLegCase) -> tuple[tuple[float, str], tuple[float, str]]:
 
 
 def two_leg_bound_sources(results: Any) -> dict[str, str]:
-    """``robot faults --json`` ``bound_sources`` entries of the two-leg scenarios
-    (:class:`TwoLegScenarioResult` s of one case): ``two_legs.<side>.unpowered_path_error``,
-    where each leg's bound came from (:func:`leg_bounds`); empty when none ran."""
+    """Where each leg's drift bound came from, for the safety layers of DeJong et al. (2011,
+    sec. 3.9; the bound is beyond the paper): the ``robot faults --json`` ``bound_sources``
+    entries ``two_legs.<side>.unpowered_path_error`` (:func:`leg_bounds`).
+
+    Parameters
+    ----------
+    results : sequence of TwoLegScenarioResult
+        The two-leg scenarios of one case; empty when none ran (then no entries).
+    """
     if not results:
         return {}
     return {f"two_legs.{side}.unpowered_path_error": src
