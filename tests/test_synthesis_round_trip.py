@@ -21,6 +21,7 @@ from _mechanisms import (
     round_trip_draw,
 )
 from pedalpath.fourbar import stage1 as s1
+from pedalpath.fourbar import stage2 as s2
 from pedalpath.fourbar import synthesis as syn
 from pedalpath.fourbar.settings import SynthesisSettings
 from pedalpath.fourbar.stage1_polish import pattern_search, polish_pivots
@@ -147,6 +148,35 @@ def test_two_paths_sharing_one_length_keep_their_valley() -> None:
     assert np.hypot(*(piv - d.mechanism.A).T).min() < 0.1 * d.size
 
 
+def test_stage2_dense_scan_reaches_the_narrow_basin_of_a_per_path_l3() -> None:
+    """Seed 16 (coupler length, three paths, steps of 18 %): at the true dyad the per-path
+    l3 (1.04, 1.23, 1.41 path diagonals) spans two l3 cells, and its basin of (l3, beta) is
+    narrower than the default sub-grid, so the polished cells ended 0.55 path sizes of f
+    away; the finer scan (``stage2_dense_subgrid``, each path's l3 picked from the
+    neighbouring cells too) starts inside it and polishes to the true l3 and beta."""
+    d, pts, case = _true_dyad(16)
+    m = d.mechanism
+    st = SynthesisSettings().resolve(list(d.points))
+    theta, ok = s1.crank_branches(pts, m.A, m.l2, m.l5)
+    dyads = [s1.DyadCandidate(m.A, case, 1 if ok[b, 0].all() else -1, 0.0, m.l2, m.l5,
+                              theta[b], (0, 0), None, b)
+             for b in range(2) if ok[b, 0].all() or ok[b, 1].all()]
+    out = []
+    for dense in (0, st.stage2_dense_pivots):
+        r2 = s2.run_stage2(
+            pts, dyads, d.adjustment.structure, l3_range=st.l3_range, l3_cells=st.l3_cells,
+            beta_cells=st.beta_cells, subgrid=st.stage2_subgrid, n_polish=st.stage2_polish,
+            bounds=st.bounds(), pivots=st.stage2_pivots,
+            cells_per_pivot=st.stage2_cells_per_pivot, dense_pivots=dense,
+            dense_subgrid=st.stage2_dense_subgrid)
+        assert r2.best is not None
+        out.append(r2.best)
+    assert out[0].f > 0.1 * d.size**2  # the default sub-grid alone: another basin
+    assert out[1].f < 1e-4 * d.size**2
+    assert np.abs(out[1].l3 - m.l3).max() < 1e-3 * d.size
+    assert np.abs(np.angle(np.exp(1j * (out[1].beta - m.beta)))).max() < 1e-3
+
+
 #: Draws the defaults missed before Stage I kept the valley (seed: what lost it then).
 FORMER_MISSES = {
     2: "Stage I: nothing under S_max (S at the true pivot 1.9 S_max); the mirror dyad only",
@@ -197,31 +227,39 @@ VALLEY_MISSES = {
 #: Draws of the 200 the defaults still miss (seed: the stage that loses it and why); the
 #: benchmark prints them, the share test counts them.
 STILL_MISSED = {
-    16: "Stage II: a kept pivot 0.003 path sizes off whose (l3, beta) cells of the per-path "
-        "l3 never reach the true basin; the chosen cell at a pivot 0.55 away, E_max 0.012",
     25: "Stage I: three paths, flat, A inside: the valley of S ~ 0 cut to 48 dyads, the kept "
         "pivots 0.066 path sizes away, E_max 0.015",
     91: "Stage I: four paths, A inside: the kept pivots (S ~ 1e-16) 0.23 path sizes away "
-        "while S there is 9e-11, E_max 0.033",
-    152: "Stage III: from a pivot 0.0002 off (Stage II E_max 0.009) to 0.006 against the "
-         "machine-size bound (every link <= 4 path diagonals)",
+        "while S there is 9e-11, E_max 0.028",
     192: "Stage I: four paths, A 1.2 path sizes away: the kept pivots 0.086 away, Stage II "
          "and III at E_max 0.003 there",
 }
 
+#: Draws the finer Stage II scan at the best pivots recovered (``stage2_dense_subgrid``;
+#: seed: what lost it before).
+DENSE_RECOVERED = {
+    16: "Stage II: a kept pivot 0.003 off, the per-path l3 spanning two cells, its basin "
+        "narrower than the sub-grid; E_max 0.012",
+    152: "Stage II: a kept pivot 0.0002 off, the true (l3, beta) basin narrower than the "
+         "sub-grid (the polish from its cell's best point left it); Stage III from the wrong "
+         "basin stopped on the machine-size bound at E_max 0.006",
+}
 
-@pytest.mark.parametrize("seed", sorted(set(VALLEY_MISSES) - set(STILL_MISSED)))
+
+@pytest.mark.parametrize("seed", sorted((set(VALLEY_MISSES) | set(DENSE_RECOVERED))
+                                        - set(STILL_MISSED)))
 @pytest.mark.slow  # a long round trip: make test-all runs it, make test does not
 def test_valley_misses_are_recovered_with_the_defaults(seed: int) -> None:
     d = round_trip_draw(seed)
     r = synthesize(list(d.points), d.adjustment)
-    assert r.errors["stage3"].e_max_exact.max() < 1e-3 * d.size, VALLEY_MISSES[seed]
+    why = DENSE_RECOVERED.get(seed, VALLEY_MISSES.get(seed))
+    assert r.errors["stage3"].e_max_exact.max() < 1e-3 * d.size, why
 
 
 @pytest.mark.slow  # a long round trip: make test-all runs it, make test does not
 def test_round_trip_share_on_the_first_48_draws() -> None:
     """The benchmark's measure on its first 48 draws (the full 200 run in
-    benchmarks/bench_synthesis.py): at least 46 recovered (all but seeds 16 and 25 of
+    benchmarks/bench_synthesis.py): at least 47 recovered (all but seed 25 of
     :data:`STILL_MISSED`)."""
     ok = 0
     for seed in range(48):
@@ -231,4 +269,4 @@ def test_round_trip_share_on_the_first_48_draws() -> None:
         except Exception:  # noqa: BLE001 - a miss, counted
             continue
         ok += bool(r.errors["stage3"].e_max_exact.max() < 1e-3 * d.size)
-    assert ok >= 46
+    assert ok >= 47

@@ -169,6 +169,13 @@ class SynthesisSettings:
         cells of distinct l3 cells at each of the ``stage2_pivots`` dyads of least S (0:
         off); an explicit ``s_max`` keeps the paper's search (sec. 3.1), the
         ``stage2_polish`` best cells.
+    stage2_dense_pivots, stage2_dense_subgrid : int, (int, int)
+        Where ``s_max`` is left to the library (and ``stage2_pivots`` > 0), the
+        ``stage2_dense_pivots`` dyads of least S and those of best scanned cell are scanned
+        again on the finer sub-grid ``stage2_dense_subgrid`` (a per-path l3 or beta may take
+        its value from the neighbouring cells too) and their best
+        ``stage2_cells_per_pivot`` cells of distinct l3 cells polished: the true (l3, beta)
+        basin can be narrower than ``stage2_subgrid`` (0: off).
     stage2_subgrid : (int, int)
         Sub-grid points per Stage II cell in l3 and beta.
     stage2_polish : int
@@ -219,6 +226,8 @@ class SynthesisSettings:
     stage1_starts_per_cell: int = 3
     stage2_pivots: int = 8
     stage2_cells_per_pivot: int = 6
+    stage2_dense_pivots: int = 4
+    stage2_dense_subgrid: tuple[int, int] = (4, 12)
     stage2_subgrid: tuple[int, int] = (2, 6)
     stage2_polish: int = 6
     stage3_starts: int = 3
@@ -261,14 +270,16 @@ class SynthesisSettings:
             v = getattr(self, name)
             if not isinstance(v, int | np.integer) or v < 1:
                 raise DesignError(f"{name}: {v!r}; expected a positive integer", field=name)
-        for name in ("stage1_best", "stage2_pivots", "stage2_cells_per_pivot"):
+        for name in ("stage1_best", "stage2_pivots", "stage2_cells_per_pivot",
+                     "stage2_dense_pivots"):
             v = getattr(self, name)
             if not isinstance(v, int | np.integer) or isinstance(v, bool) or v < 0:
                 raise DesignError(f"{name}: {v!r}; expected an integer >= 0", field=name)
         if not (np.isfinite(self.stage1_distinct) and self.stage1_distinct >= 0):
             raise DesignError(f"stage1_distinct: {self.stage1_distinct!r}; expected a number "
                               ">= 0 [path sizes]", field="stage1_distinct")
-        for name, val in (("cells", self.cells), ("stage2_subgrid", self.stage2_subgrid)):
+        for name, val in (("cells", self.cells), ("stage2_subgrid", self.stage2_subgrid),
+                          ("stage2_dense_subgrid", self.stage2_dense_subgrid)):
             if len(tuple(val)) != 2 or any(int(c) < 1 for c in val):
                 raise DesignError(f"{name}: {val!r}; expected two positive integers", field=name)
         if self.s_max is not None and not (np.isfinite(self.s_max) and self.s_max > 0):

@@ -204,6 +204,8 @@ def run_stage2(
     bounds: Bounds | None = None,
     pivots: int = 0,
     cells_per_pivot: int = 0,
+    dense_pivots: int = 0,
+    dense_subgrid: tuple[int, int] = (4, 12),
 ) -> Stage2Result:
     """Stage II over every Stage I dyad (secs. 3.1, 3.3).
 
@@ -236,6 +238,14 @@ def run_stage2(
         cells of distinct l3 cells of each of the first ``pivots`` dyads (Stage I's best S
         first) are polished: a pivot's own basin of (l3, beta) can be narrower than the
         sub-grid, so a good pivot is not judged by its best sub-grid point alone.
+    dense_pivots, dense_subgrid : int, (int, int)
+        Beyond the paper, with ``pivots`` > 0: the first ``dense_pivots`` dyads of least S
+        and the ``dense_pivots`` dyads of best scanned cell are scanned again on the finer
+        sub-grid ``dense_subgrid``, where a per-path l3 (beta) may take its value from the
+        neighbouring cells too (:func:`_starts`, ``window`` 1), and the best
+        ``cells_per_pivot`` cells of distinct l3 cells of each are polished: the true
+        (l3, beta) basin at a good pivot can be narrower than the sub-grid, and the per-path
+        values of a large adjustment step need not share one cell (0: off).
 
     Returns
     -------
@@ -269,6 +279,10 @@ def run_stage2(
             if code0 != 0:
                 dropped[STAGE2_CONSTRAINTS[code0 - 1]] -= 1  # the polish made it feasible
             solutions.append(sol)
+    if pivots > 0 and dense_pivots > 0 and cells_per_pivot > 0:
+        solutions += _dense_solutions(dyads, frames, table, structure, l3_range, l3_cells,
+                                      beta_cells, dense_subgrid, dense_pivots,
+                                      cells_per_pivot, mu_min, bounds)
     if progress is not None:
         progress("stage2", len(dyads) + n_polish, len(dyads) + n_polish)
     solutions.sort(key=lambda s: s.dyad.S + s.f)
@@ -276,14 +290,9 @@ def run_stage2(
     return Stage2Result(best, tuple(solutions), len(dyads) * l3_cells * beta_cells, dropped)
 
 
-def _per_pivot_rows(table: list[_Row], n_dyads: int, pivots: int, per: int,
-                    beta_cells: int) -> set[int]:
-    """Rows of ``table`` polished for ``pivots`` dyads of least S (the first ones) and for
-    the ``pivots`` dyads whose best scanned cell is best (the first to appear in the table):
-    each one's first ``per`` rows of distinct l3 cells (the table's order puts feasible, then
-    better, first).  Along a valley of S ~ 0 the least S says little, the fit says more."""
-    if pivots <= 0 or per <= 0:
-        return set()
+def _pivot_dyads(table: list[_Row], n_dyads: int, pivots: int) -> set[int]:
+    """The ``pivots`` dyads of least S (the first ones) and the ``pivots`` dyads whose best
+    scanned cell is best (the first to appear in the table)."""
     chosen = set(range(min(pivots, n_dyads)))
     by_fit: list[int] = []
     for row in table:
@@ -292,6 +301,17 @@ def _per_pivot_rows(table: list[_Row], n_dyads: int, pivots: int, per: int,
         if row[2] not in by_fit:
             by_fit.append(row[2])
     chosen.update(by_fit)
+    return chosen
+
+
+def _per_pivot_rows(table: list[_Row], n_dyads: int, pivots: int, per: int,
+                    beta_cells: int) -> set[int]:
+    """Rows of ``table`` polished for the dyads of :func:`_pivot_dyads`: each one's first
+    ``per`` rows of distinct l3 cells (the table's order puts feasible, then better, first).
+    Along a valley of S ~ 0 the least S says little, the fit says more."""
+    if pivots <= 0 or per <= 0:
+        return set()
+    chosen = _pivot_dyads(table, n_dyads, pivots)
     taken: dict[int, set[int]] = {}
     out: set[int] = set()
     for t, row in enumerate(table):
@@ -306,6 +326,33 @@ def _per_pivot_rows(table: list[_Row], n_dyads: int, pivots: int, per: int,
     return out
 
 
+def _dense_solutions(
+    dyads: Sequence[DyadCandidate], frames: list[tuple[NDArray[np.complex128], ...]],
+    table: list[_Row], structure: Structure, l3_range: tuple[float, float], l3_cells: int,
+    beta_cells: int, subgrid: tuple[int, int], pivots: int, per: int, mu_min: float | None,
+    bounds: Bounds | None,
+) -> list[DrivenSolution]:
+    """The polished solutions of the finer scan of the dyads of :func:`_pivot_dyads`
+    (``run_stage2``'s ``dense_pivots``): each one's first ``per`` rows of distinct l3 cells."""
+    chosen = sorted(_pivot_dyads(table, len(dyads), pivots))
+    sub = [dyads[k] for k in chosen]
+    dense = _scan_table(sub, [frames[k] for k in chosen], structure, l3_range, l3_cells,
+                        beta_cells, subgrid, mu_min, bounds, None, 0, window=1)
+    taken: dict[int, set[int]] = {}
+    out: list[DrivenSolution] = []
+    for _, _, j, c, l3v, betav in dense:
+        cells = taken.setdefault(j, set())
+        if len(cells) >= per or c // beta_cells in cells:
+            continue
+        cells.add(c // beta_cells)
+        k = chosen[j]
+        sol = _solve_cell(dyads[k], frames[k], structure, l3v, betav, divmod(c, beta_cells),
+                          l3_range, mu_min, bounds, True)
+        if sol is not None:
+            out.append(sol)
+    return out
+
+
 #: One scanned cell: (failing code, S + f, dyad index, cell index, l3 per path, beta per path).
 _Row = tuple[int, float, int, int, FloatArray, FloatArray]
 
@@ -314,7 +361,7 @@ def _scan_table(
     dyads: Sequence[DyadCandidate], frames: list[tuple[NDArray[np.complex128], ...]],
     structure: Structure, l3_range: tuple[float, float], l3_cells: int, beta_cells: int,
     subgrid: tuple[int, int], mu_min: float | None, bounds: Bounds | None,
-    progress: Callable[[str, int, int], None] | None, n_polish: int,
+    progress: Callable[[str, int, int], None] | None, n_polish: int, window: int = 0,
 ) -> list[_Row]:
     """Every (dyad, cell): its best feasible sub-grid point, else its best point with the
     failing code; in polish order (feasible first; within those, the best start of every
@@ -333,7 +380,8 @@ def _scan_table(
         if progress is not None:
             progress("stage2", k, len(dyads) + n_polish)
         B, q = frames[k]
-        Wl3, Wb, cells = _starts(B, q, structure, L3, BETA, w, cell_l3, cell_b, beta_cells)
+        Wl3, Wb, cells = _starts(B, q, structure, L3, BETA, w, cell_l3, cell_b, beta_cells,
+                                 window)
         centers, radii, f, sweep, mixed = scan_fits(B, q, Wl3, Wb, structure.fit)
         code = constraint_codes(dyad.A, dyad.l2, Wl3, centers, radii, hi, sweep, mixed, mu_min,
                                 bounds, dyad.l5)
@@ -395,6 +443,7 @@ def _starts(
     cell_l3: IntArray,
     cell_b: IntArray,
     beta_cells: int,
+    window: int = 0,
 ) -> tuple[FloatArray, FloatArray, IntArray]:
     """Sub-grid starts (l3 and beta per path, shape (G, m)) and their cell index.
 
@@ -402,7 +451,9 @@ def _starts(
     path is first fitted with its own circle at every sub-grid point; within each cell, each
     path takes the sub-grid value of its adjustable parameter that fits it best (refined by
     parabolic interpolation between the neighbouring sub-grid values), for every sub-grid
-    value of the shared one.
+    value of the shared one.  ``window`` > 0 widens each cell's choice of the adjustable
+    parameter to the ``window`` neighbouring cells on either side (the per-path values of
+    a large adjustment step need not share one cell).
     """
     m = B.shape[0]
     nl, nb = L3.shape
@@ -422,7 +473,8 @@ def _starts(
         out_b: list[FloatArray] = []
         cell_list: list[IntArray] = []
         for cb in range(beta_cells):
-            cols = np.flatnonzero(cell_b == cb)
+            cols = np.flatnonzero(np.abs((cell_b - cb + beta_cells // 2) % beta_cells
+                                         - beta_cells // 2) <= window)
             pick = cols[np.argmin(fi[:, cols, :], axis=1)]  # (nl, m)
             rows = np.arange(nl)[:, None]
             paths = np.arange(m)[None, :]
@@ -434,7 +486,7 @@ def _starts(
         return np.concatenate(out_l3), np.concatenate(out_b), np.concatenate(cell_list)
     out_l3, out_b, cell_list = [], [], []
     for cl in range(int(cell_l3.max()) + 1):  # for each beta value and l3 cell: best l3 per path
-        rows = np.flatnonzero(cell_l3 == cl)
+        rows = np.flatnonzero(np.abs(cell_l3 - cl) <= window)
         pick = rows[np.argmin(fi[rows, :, :], axis=0)]  # (nb, m)
         cols = np.arange(nb)[:, None]
         paths = np.arange(m)[None, :]

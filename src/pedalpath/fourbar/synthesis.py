@@ -439,6 +439,8 @@ def _run_stage2(
         progress=progress, min_transmission_angle=st.min_transmission_angle, bounds=bounds,
         pivots=st.stage2_pivots if derived_s_max else 0,
         cells_per_pivot=st.stage2_cells_per_pivot,
+        dense_pivots=st.stage2_dense_pivots if derived_s_max else 0,
+        dense_subgrid=tuple(st.stage2_dense_subgrid),  # type: ignore[arg-type]
     )
     if not st.keep_out:
         return r2
