@@ -64,12 +64,19 @@ TWO_PI = 2.0 * math.pi
 def drive(tau, w, el, off):  # type: ignore[no-untyped-def]
     """Bus power and losses of one drive delivering joint torque ``tau`` at joint speed ``w``.
 
-    Motor speed ``w_m = n w``; gear: ``P_g = tau w / eta_g`` when the joint is driven
-    (``tau w >= 0``), ``eta_g tau w`` when it drives the motor; friction at the motor shaft
-    ``T_f = c_v w_m + T_c sgn(w_m)`` is compensated by the drive (the joint sees exactly
-    ``tau``); current ``I = (T_g + T_f)/k_t``, copper ``I^2 R``; terminal power
+    The joint power of DeJong 2011 eq. (6), ``P = tau w``, carried to the bus (the drive
+    model is beyond the paper).  Motor speed ``w_m = n w``; gear: ``P_g = tau w / eta_g``
+    when the joint is driven (``tau w >= 0``), ``eta_g tau w`` when it drives the motor;
+    friction at the motor shaft ``T_f = c_v w_m + T_c sgn(w_m)`` is compensated by the
+    drive (the joint sees exactly ``tau``); current ``I = (T_g + T_f)/k_t``; terminal power
     ``P_e = (T_g + T_f) w_m + I^2 R``; bus ``P_e / eta_d`` (motoring) or ``eta_d P_e``.
-    Returns ``(P_bus, gear, friction, copper, drive)`` [W], the losses all >= 0.
+    Returns ``(P_bus, gear, friction, copper, drive)`` [W], the losses all >= 0, each from
+    its own formula and not as a difference of the chain above, so that the electrical
+    books (:func:`pedalpath.robot.workout.bus.electrical_books`) test the chain:
+    gear ``(1/eta_g - 1) tau w`` or ``(1 - eta_g)(-tau w)``; friction
+    ``c_v w_m^2 + T_c |w_m|``; copper ``I^2 R``; inverter ``(1/eta_d - 1) P_t`` or
+    ``(1 - eta_d)(-P_t)`` on the winding's terminal power ``P_t = k_t w_m I + I^2 R``
+    (back EMF times current plus copper).
     """
     n = el[off]
     eg = el[off + 1]
@@ -84,7 +91,6 @@ def drive(tau, w, el, off):  # type: ignore[no-untyped-def]
         tg = tau / (n * eg)
     else:
         tg = tau * eg / n
-    pg = tg * wm
     tf = cv * wm
     if wm > 0.0:
         tf += tc
@@ -98,7 +104,12 @@ def drive(tau, w, el, off):  # type: ignore[no-untyped-def]
         pbus = pe / ed
     else:
         pbus = pe * ed
-    return pbus, pg - pout, tf * wm, cu, pbus - pe
+    # the losses, each from its own formula (docstring)
+    gear = pout * (1.0 / eg - 1.0) if pout >= 0.0 else -pout * (1.0 - eg)
+    fric = cv * wm * wm + tc * abs(wm)
+    pt = kt * wm * cur + cu
+    inv = pt * (1.0 / ed - 1.0) if pe >= 0.0 else -pt * (1.0 - ed)
+    return pbus, gear, fric, cu, inv
 
 
 @njit(cache=True, error_model="numpy")

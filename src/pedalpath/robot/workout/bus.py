@@ -28,6 +28,25 @@ Energy books (all >= 0 but the stores)::
     W_user + W_wall = Q_brake + Q_chopper + Q_copper + Q_friction + Q_gear + Q_drive
                       + Q_aux + Q_wall_supply + Delta(T + V) + Delta(C V^2 / 2)
 
+The capacitor integrates the bus power itself, so these books test the mechanics only.
+The electrical books (:func:`electrical_books`) close the bus on its own: each loss comes
+from its own formula (gear ``(1/eta_g - 1) |tau w|`` or ``(1 - eta_g) |tau w|``, friction
+``c_v w_m^2 + T_c |w_m|``, copper ``I^2 R``, inverter ``(1/eta_d - 1) P_t`` or
+``(1 - eta_d) |P_t|`` with ``P_t = k_t w_m I + I^2 R``), the drives' joint works are the
+mechanics' (DeJong eq. (6)), and::
+
+    Delta(C V^2 / 2) = -W_joints - Q_gear - Q_friction - Q_copper - Q_drive - P_aux t
+                       - Q_chopper + W_wall_to_bus
+
+closes only if the drive chain above carries every term to the bus.
+
+Self-powered (DeJong sec. 3.8, 6.3; the judgement is beyond the paper): the mean surplus,
+the net power into the capacitor before the chopper and the wall (``-(P_bus,A + P_bus,B +
+P_aux)``), over the whole cycles after the start-up is non-negative, and the bus stays
+between ``v_min`` and ``v_max`` without the wall after the start-up (:func:`surplus_window`).
+A deficit, however small, empties any capacitor given enough cycles, so the limits alone
+over a finite session cannot decide it.
+
 References
 ----------
 .. [1] B. P. DeJong, J. E. Colgate, M. A. Peshkin, "A Cyclic Robot for Lower Limb
@@ -264,13 +283,103 @@ def drive_power(motor: Motor, tau: ArrayLike, w: ArrayLike) -> dict[str, FloatAr
     eg = motor.gear_efficiency
     tg = np.where(pout >= 0.0, t / (n * eg), t * eg / n)
     wm = n * om
-    tf = motor.viscous_friction * wm + motor.coulomb_friction * np.sign(wm)
+    cv, tc, kt, ed = (motor.viscous_friction, motor.coulomb_friction, motor.torque_constant,
+                      motor.drive_efficiency)
+    tf = cv * wm + tc * np.sign(wm)
     te = tg + tf
-    cu = (te / motor.torque_constant) ** 2 * motor.resistance
+    cur = te / kt
+    cu = cur**2 * motor.resistance
     pe = te * wm + cu
-    pbus = np.where(pe >= 0.0, pe / motor.drive_efficiency, pe * motor.drive_efficiency)
-    return {"bus": pbus, "gear": tg * wm - pout, "friction": tf * wm, "copper": cu,
-            "drive": pbus - pe}
+    pbus = np.where(pe >= 0.0, pe / ed, pe * ed)
+    # the losses each from its own formula (module docstring), not as differences
+    gear = np.where(pout >= 0.0, pout * (1.0 / eg - 1.0), -pout * (1.0 - eg))
+    pt = kt * wm * cur + cu  # back EMF times current plus copper
+    inv = np.where(pe >= 0.0, pt * (1.0 / ed - 1.0), -pt * (1.0 - ed))
+    return {"bus": pbus, "gear": gear, "friction": cv * wm * wm + tc * np.abs(wm),
+            "copper": cu, "drive": inv}
+
+
+#: Terms of the electrical books and their sign into the capacitor.
+ELECTRICAL_TERMS = {"joint_work": -1.0, "gear": -1.0, "friction": -1.0, "copper": -1.0,
+                    "drive": -1.0, "auxiliary": -1.0, "chopper": -1.0, "wall_to_bus": 1.0}
+
+
+def electrical_terms(books: dict[str, float], el: Electrical, duration_s: float
+                     ) -> dict[str, float]:
+    """The terms of the electrical books [J] (module docstring), each computed on its own.
+
+    DeJong sec. 6.3's "inefficiencies" as the bus sees them (beyond the paper: the bus model).
+    ``joint_work``: what the drives deliver to their joints, from the mechanics' works
+    (DeJong eq. (6): the path controller's on 3 and 4, the assist, and the damper's when it
+    regenerates); the losses from their own formulas (:func:`pedalpath.robot.workout._kernels
+    .drive`); ``auxiliary`` ``P_aux t``; ``chopper`` and ``wall_to_bus`` from the clamps.
+
+    Parameters
+    ----------
+    books : dict
+        :attr:`pedalpath.robot.workout.programme.WorkoutResult.books`.
+    el : Electrical
+        The bus.
+    duration_s : float
+        Length of the session [s].
+    """
+    joint = books["control3"] + books["control4"] + books["assist"]
+    if el.damper == "regenerative":
+        joint += books["brake"]  # the generator on 3 implements the damper's torque
+    return {"joint_work": joint, "gear": books["gear"], "friction": books["friction"],
+            "copper": books["copper"], "drive": books["drive"],
+            "auxiliary": el.auxiliary_w * duration_s, "chopper": books["chopper"],
+            "wall_to_bus": books["wall_to_bus"]}
+
+
+def electrical_books(terms: dict[str, float], bus_energy_change: float
+                     ) -> tuple[float, float]:
+    """Residual [J] of the electrical books and the works it is relative to [J].
+
+    The capacitor's energy change against the sum of the independently computed terms
+    (module docstring; DeJong sec. 6.3, beyond the paper: the bus model):
+    ``Delta(C V^2/2) - sum(sign * term)`` over the terms given (a term left out is what
+    the residual then shows).  The scale is ``|Delta(C V^2/2)| + sum |term|``.
+
+    Parameters
+    ----------
+    terms : dict
+        Terms by name of :data:`ELECTRICAL_TERMS` [J] (:func:`electrical_terms`).
+    bus_energy_change : float
+        Capacitor energy at the end minus at the start [J].
+    """
+    flow = sum(ELECTRICAL_TERMS[k] * v for k, v in terms.items())
+    scale = abs(bus_energy_change) + sum(abs(v) for v in terms.values())
+    return bus_energy_change - flow, scale
+
+
+def surplus_window(pnet: FloatArray, dt: float, cycle_end_s: FloatArray, start_step: int
+                   ) -> tuple[float | None, int, int, int]:
+    """Mean surplus [W] over the whole cycles after ``start_step``, the cycles, first and
+    end step of the window.
+
+    DeJong sec. 3.8 / 6.3's self-powered machine judged on a DC bus (beyond the paper): only a
+    whole cycle's mean nets the in-cycle exchange of power between the drives out; a
+    partial cycle would bias the mean by where it stops.  None (and 0 cycles) when no
+    whole cycle follows the start-up.
+
+    Parameters
+    ----------
+    pnet : ndarray
+        Net power into the capacitor per step, before the chopper and the wall [W].
+    dt : float
+        Step [s].
+    cycle_end_s : ndarray
+        Session start and the ends of the completed cycles [s].
+    start_step : int
+        First step after the start-up.
+    """
+    ends = np.rint(np.asarray(cycle_end_s, dtype=float) / dt).astype(np.int64)
+    ends = ends[(ends >= start_step) & (ends <= pnet.size)]
+    if ends.size < 2:
+        return None, 0, start_step, start_step
+    a, b = int(ends[0]), int(ends[-1])
+    return float(np.sum(pnet[a:b]) / (b - a)), int(ends.size - 1), a, b
 
 
 def bus_fits(pnet: FloatArray, dt: float, el: Electrical, capacitance: float,

@@ -3,10 +3,12 @@ r"""Energy report of a session on the DC bus, DeJong's passivity question, and t
 :func:`energy_report` turns a :class:`~pedalpath.robot.workout.programme.WorkoutResult` with an
 :class:`~pedalpath.robot.workout.bus.Electrical` into the ``energy`` JSON object: the wall energy,
 the chopper's, the losses by kind, the regenerated energy, the bus voltage range, whether
-the machine is *self-powered* (no wall energy after the start-up, DeJong sec. 3.8: "no
-additional power from a wall outlet"), the smallest capacitor that keeps the bus within
-limits without the wall (bisection, :func:`pedalpath.robot.workout.bus.min_capacitance`), and the
-mains-failure ride-through (:func:`pedalpath.robot.workout.bus.ride_through`).
+the machine is *self-powered* (DeJong sec. 3.8: "no additional power from a wall
+outlet": a non-negative mean surplus over the whole cycles after the start-up and the bus
+within its limits without the wall, :mod:`pedalpath.robot.workout.bus`), the smallest
+capacitor that keeps the bus within limits without the wall (bisection,
+:func:`pedalpath.robot.workout.bus.min_capacitance`), and the mains-failure ride-through
+(:func:`pedalpath.robot.workout.bus.ride_through`).
 
 :func:`passivity_sweep` answers DeJong's sec. 6.3 ("even a nonideal (friction-containing)
 device would have enough net power input to overcome inefficiencies while still being
@@ -29,7 +31,14 @@ from typing import Any
 import numpy as np
 
 from pedalpath.robot.workout import _kernels as WK
-from pedalpath.robot.workout.bus import Electrical, min_capacitance, ride_through
+from pedalpath.robot.workout.bus import (
+    Electrical,
+    electrical_books,
+    electrical_terms,
+    min_capacitance,
+    ride_through,
+    surplus_window,
+)
 from pedalpath.robot.workout.case import prepare_case
 from pedalpath.robot.workout.programme import Segment, Workout, WorkoutResult, simulate_workout
 from pedalpath.robot.workout.segments import TWO_PI
@@ -67,13 +76,18 @@ def energy_report(result: WorkoutResult, startup_s: float) -> dict[str, Any]:
     friction, gear, drive, auxiliary, wall_supply), ``regenerated_j`` (fed into the bus by
     generating drives), ``drive_bus_energy_j`` (net, per drive), ``bus_voltage_min_v`` /
     ``_max_v``, ``undervoltage_at_s`` (without a wall: when the drives would trip; None:
-    never), ``self_powered`` (no wall energy after the start-up, no undervoltage),
-    ``mean_surplus_w``
-    (mean net power into the capacitor after the start-up), ``min_capacitance_f`` (None
+    never), ``self_powered`` (``mean_surplus_w >= 0``, no wall energy after the start-up
+    and the bus within its limits without it, no undervoltage), ``mean_surplus_w`` (mean
+    net power into the capacitor, before the chopper and the wall, over the whole cycles
+    after the start-up; None: no whole cycle) with ``surplus_window_cycles`` and
+    ``surplus_window_s`` (its start and end), ``min_capacitance_f`` (None
     when the bus nets a deficit), ``mains_failure`` (failure at ``mains_failure_s`` or the
     end of the start-up, the user going on: ride-through until ``v_undervoltage`` and its
     lower bound), ``balance_residual_j`` and ``balance_relative`` (of the books of
-    :mod:`pedalpath.robot.workout.bus`, relative to the user's work).
+    :mod:`pedalpath.robot.workout.bus`, relative to the user's work; they test the
+    mechanics), ``electrical_residual_j`` and ``electrical_relative`` (the electrical books
+    of :func:`pedalpath.robot.workout.bus.electrical_books` on independently computed
+    terms, relative to the works through the bus; they test the drive chain).
 
     Parameters
     ----------
@@ -102,13 +116,26 @@ def energy_report(result: WorkoutResult, startup_s: float) -> dict[str, Any]:
     _l, _t, _c, _w, e_fail = WK.replay_bus(pnet[:kf], dt, e0, el.energy(el.v_min),
                                            el.energy(el.v_max), kf, -1.0)
     rt = ride_through(pnet, dt, el, kf, e_fail)
-    cmin = min_capacitance(pnet, dt, el, k0) if float(np.mean(pnet[k0:])) >= 0.0 else None
+    surplus, n_cyc, ka, kb = surplus_window(pnet, dt, result.cycle_end, k0)
+    # a deficit empties any capacitor given cycles enough: no capacitor is then enough
+    cmin = min_capacitance(pnet, dt, el, k0) if surplus is not None and surplus >= 0.0 else None
     # without a wall the bus may sag: the drives trip below v_undervoltage (the run's
     # mechanics go on, so what follows such a trip is not what the machine would do)
     _l, trip, _c, _w, _e = WK.replay_bus(pnet, dt, e0, el.energy(el.v_min),
                                          el.energy(el.v_max), pnet.size if el.wall else 0,
                                          el.energy(el.v_undervoltage))
-    wall_ok = wall_after <= 1e-9 * max(abs(wu), 1.0) and trip < 0
+    # the bus within its limits after the start-up without the wall (the chopper holds
+    # v_max), and a non-negative mean surplus: the limits alone over a finite session
+    # pass a deficit that the capacitor has not yet run out on
+    e_min, e_max = el.energy(el.v_min), el.energy(el.v_max)
+    _l, _t, _c, _w, e_k0 = WK.replay_bus(pnet[:k0], dt, e0, e_min, e_max,
+                                         k0 if el.wall else 0, -1.0)
+    low = WK.replay_bus(np.ascontiguousarray(pnet[k0:]), dt, e_k0, e_min, e_max, 0, -1.0)[0]
+    within = bool(low >= e_min * (1.0 - 1e-12))
+    wall_ok = (wall_after <= 1e-9 * max(abs(wu), 1.0) and trip < 0 and within
+               and surplus is not None and surplus >= 0.0)
+    terms = electrical_terms(b, el, pnet.size * dt)
+    e_resid, e_scale = electrical_books(terms, result.bus_energy[1] - result.bus_energy[0])
     losses = {k: b[k] for k in LOSS_KINDS}
     losses["wall_supply"] = losses.pop("wall_loss")
     return {
@@ -130,7 +157,9 @@ def energy_report(result: WorkoutResult, startup_s: float) -> dict[str, Any]:
         "bus_voltage_max_v": math.sqrt(2.0 * b["bus_energy_max"] / el.capacitance),
         "capacitance_f": el.capacitance,
         "self_powered": bool(wall_ok),
-        "mean_surplus_w": float(np.mean(pnet[k0:])) if pnet.size > k0 else None,
+        "mean_surplus_w": surplus,
+        "surplus_window_cycles": n_cyc,
+        "surplus_window_s": [ka * dt, kb * dt],
         "min_capacitance_f": cmin,
         "mains_failure": {"at_s": rt.failure_s, "bus_voltage_v": rt.voltage_v,
                           "v_undervoltage": el.v_undervoltage,
@@ -140,6 +169,8 @@ def energy_report(result: WorkoutResult, startup_s: float) -> dict[str, Any]:
                           "supervisor_brakes": bool(math.isfinite(rt.ride_through_s))},
         "balance_residual_j": resid,
         "balance_relative": resid / wu if wu else None,
+        "electrical_residual_j": e_resid,
+        "electrical_relative": e_resid / e_scale if e_scale else None,
     }
 
 
