@@ -23,8 +23,9 @@ from _browser import ARGS, CHROMIUM, need_browser
 from _json_compare import without
 
 TIMING = {"seconds", "file"}
-#: A fault job of the page's default design: about 13 s on a 2-core machine.
-JOB_TIMEOUT_MS = 240_000
+#: A fault job of the page's default design: about 13 s on a 2-core machine; a design whose
+#: every scenario fails also searches 13 remedies (150-200 s with the slow suite beside it).
+JOB_TIMEOUT_MS = 480_000
 #: The page's default design (presets.js robotDesign of the ellipse) as the Simulate panel's
 #: defaults complete it (simulate.js simulationDesign).
 PAGE_DOC: dict[str, Any] = {

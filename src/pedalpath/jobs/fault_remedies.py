@@ -149,8 +149,9 @@ def _doc_value(doc: dict[str, Any], key: str) -> Any:
 
 def current_value(o: FaultsOutcome, key: str) -> float | None:
     """The design's value of ``key`` in the file's unit: the file's, else what the job used
-    (a derived supervisor limit, a default, the rate the scenarios sampled a continuous
-    controller at); None where there is none.
+    (a derived supervisor limit, a default); None where there is none (a continuous
+    controller has no ``sample_rate_hz``: searching a rate it does not state would cost
+    runs at up to 4 kHz for every failing scenario).
 
     Parameters
     ----------
@@ -169,9 +170,9 @@ def current_value(o: FaultsOutcome, key: str) -> float | None:
     if top == "device":
         return float(getattr(o.case.device.differential, name.rpartition(".")[2]))
     c = o.design.simulation.controller
-    if name == "sample_rate_hz":  # a continuous controller's faults run at the case's rate
-        return float(c.sample_rate if c.sample_rate is not None else o.case.gain_rate)
-    return float({"stiffness": c.stiffness, "damping": c.damping}[name])
+    x = {"sample_rate_hz": c.sample_rate, "stiffness": c.stiffness,
+         "damping": c.damping}[name]
+    return None if x is None else float(x)
 
 
 def search_bounds(key: str, value: float, settings: RemedySettings) -> tuple[float, float]:
